@@ -1,0 +1,45 @@
+# softdrop study workflow: meshes -> relaxations over r_x -> energy-minimum fit -> optimum
+# -> one xarray dataset per study -> figures -> `snakemake --report`.
+#
+#   snakemake --profile workflow/profiles/default                         # config/config.yaml
+#   snakemake --profile workflow/profiles/default --configfile config/paper.yaml
+#   snakemake --profile workflow/profiles/slurm --configfile config/paper.yaml   # on a cluster
+#
+# A --configfile given on the command line replaces config/config.yaml (it is not merged into
+# it). Every key is documented in config/README.md; workflow/schemas/config.schema.yaml holds
+# the types, defaults and units.
+from snakemake.exceptions import WorkflowError
+from snakemake.utils import min_version, validate
+
+min_version("9.0")
+
+
+if not workflow.overwrite_configfiles:
+
+    configfile: "config/config.yaml"
+
+
+try:
+    validate(config, "workflow/schemas/config.schema.yaml")
+except WorkflowError as err:
+    from softdrop.study import schema_error
+
+    cause = next((a for a in err.args if hasattr(a, "absolute_path")), None)
+    if cause is None:
+        raise
+    raise WorkflowError(f"invalid configuration: {schema_error(cause)}") from None
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/mesh.smk"
+include: "workflow/rules/relax.smk"
+include: "workflow/rules/fit.smk"
+include: "workflow/rules/collect.smk"
+include: "workflow/rules/figures.smk"
+include: "workflow/rules/report.smk"
+
+
+rule all:
+    input:
+        all_targets(),
+    default_target: True

@@ -1,0 +1,624 @@
+"""Assemble the relaxations of a study into one xarray dataset (``softdrop collect``).
+
+Input: the study manifest written by the workflow (``results/<study>/manifest.json``:
+dimensions, coordinates and, per case, the relaxation files of its r_x grid, its fit
+result and its optimum relaxation).  Output:
+
+``<study>.nc``
+    dimensions ``substrate, volume, G, H, theta_s`` (the case), ``rx`` (the grid),
+    ``s`` (normalised arc length), ``step`` (relaxation history), ``power`` (fit
+    coefficients).  Every variable carries CF ``long_name`` (and ``units`` when
+    numeric).  Per relaxation: the solver's scalars (energy and its parts, TPCL
+    position and elevation, indentation, contact and solid angle, volume error,
+    stretch radius, converged, steps, Newton iterations, wall time), ``status``,
+    the interface curves ``al_r, al_z, ls_r, ls_z, as_r, as_z`` resampled on ``s``
+    with their arc lengths, and the energy history.  Per case: the fit
+    (``rx_opt``, ``energy_opt``, ``fit_coefficient``, ``fit_status`` …) and the
+    optimised shape, the same variables prefixed ``opt_`` without ``rx``.
+``<study>_nodes.nc``
+    the raw interface nodes as the solver wrote them (NaN-padded), for checks.
+
+Curves on ``s``: every interface starts at the three-phase contact line (s = 0)
+and ends at s = 1: Γ_al at the apex, Γ_ls on the axis, Γ_as at the outer wall.
+Node order in the solver files is not relied on: Γ_al nodes are sorted by their
+polar angle about the centre of the circle (centred on the axis) fitted to them,
+Γ_ls and Γ_as nodes by radius.  The s grid is s_k = (k/(N−1))**grading, dense at
+the contact line.  ``s`` is the arc length divided by the interface length
+(``al_length`` …, µm).
+
+A case that failed, was not relaxed (fit not ok) or is not part of the study
+(cells of the product grid outside every ``blocks`` entry) is present with NaN
+values and a ``status`` saying why.  No MultiIndex: plain 1-d coordinates, and
+``xarray.open_dataset`` alone reads the files back.
+
+``softdrop collect --record-failure OUT.nc --status TEXT`` writes the small
+netCDF file that stands for a failed relaxation (used by the workflow).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+
+INTERFACES = ("al", "ls", "as")
+INTERFACE_NAMES = {"al": "liquid-air interface Gamma_al", "ls": "liquid-substrate interface Gamma_ls",
+                   "as": "substrate-air interface Gamma_as"}
+CURVE_END = {"al": "apex", "ls": "axis", "as": "outer wall"}
+
+#: numeric case attributes kept as variables: name -> (units, long_name)
+INPUT_VARIABLES = {
+    "rz": ("um", "initial vertical semi-axis r_z of the half-ellipsoidal droplet"),
+    "K": ("kPa", "bulk modulus K"),
+    "L": ("um", "outer radius L of the computational domain"),
+    "gamma_as": ("mN/m", "substrate-air surface tension gamma_as"),
+    "gamma_al": ("mN/m", "liquid-air surface tension gamma_al"),
+    "gamma_ls": ("mN/m", "liquid-substrate surface tension gamma_ls"),
+}
+
+#: fallback CF attributes of the solver's scalars (used when a file lacks them)
+SCALAR_ATTRS = {
+    "energy": ("fJ", "total free energy (full 2 pi)"),
+    "energy_elastic": ("fJ", "elastic energy of the substrate"),
+    "energy_volumetric": ("fJ", "volumetric (bulk) energy"),
+    "energy_as": ("fJ", "surface energy of Gamma_as"),
+    "energy_al": ("fJ", "surface energy of Gamma_al"),
+    "energy_ls": ("fJ", "surface energy of Gamma_ls"),
+    "tpcl_r": ("um", "radius of the three-phase contact line"),
+    "tpcl_z": ("um", "height of the three-phase contact line"),
+    "tpcl_elevation": ("um", "contact-line elevation above the far-field substrate surface"),
+    "indentation": ("um", "indentation of the substrate below the droplet centre"),
+    "contact_angle": ("degree", "apparent contact angle"),
+    "solid_angle": ("degree", "solid opening angle at the contact line"),
+    "volume_error": ("1", "relative droplet volume error"),
+    "stretch_radius": ("um", "radius around the contact line with stretch > 1.1"),
+    "converged": ("1", "relaxation reached a stationary state (1) or not (0)"),
+    "n_steps": ("1", "accepted pseudo-time steps"),
+    "n_newton": ("1", "Newton iterations"),
+    "wall_time": ("s", "wall time of the relaxation"),
+}
+
+#: optional stretch field near the contact line (1-d, one dim, e.g. ``stretch_point``),
+#: kept for the optimised shapes in the companion file as opt_stretch_r/_z/opt_stretch
+FIELD_VARIABLES = {
+    "stretch_r": ("um", "radial position of a stretch sample point (deformed)"),
+    "stretch_z": ("um", "vertical position of a stretch sample point (deformed)"),
+    "stretch": ("1", "local stretch sqrt(tr(F^T F)/3)"),
+}
+
+HISTORY_ATTRS = {
+    "history_energy": ("fJ", "total energy after each accepted step"),
+    "history_tau": ("1", "pseudo-time step size of each accepted step"),
+    "history_newton": ("1", "Newton iterations of each accepted step"),
+}
+
+
+# --------------------------------------------------------------------------
+# curves
+# --------------------------------------------------------------------------
+
+
+def s_grid(points: int = 401, grading: float = 2.0):
+    """The common normalised arc-length grid s_k = (k/(points−1))**grading."""
+    import numpy as np
+
+    return np.linspace(0.0, 1.0, int(points)) ** float(grading)
+
+
+def order_interface(kind: str, r, z):
+    """Node order from the contact line outwards (see the module docstring)."""
+    import numpy as np
+
+    r = np.asarray(r, dtype=float)
+    z = np.asarray(z, dtype=float)
+    ok = np.isfinite(r) & np.isfinite(z)
+    r, z = r[ok], z[ok]
+    if r.size == 0:
+        return r, z
+    if kind == "al":
+        # circle centred on the axis: r² + z² = 2 z z_c + c (linear least squares)
+        A = np.column_stack([2.0 * z, np.ones_like(z)])
+        try:
+            (zc, _), *_ = np.linalg.lstsq(A, r**2 + z**2, rcond=None)
+        except np.linalg.LinAlgError:
+            zc = float(np.min(z))
+        if not np.isfinite(zc):
+            zc = float(np.min(z))
+        angle = np.arctan2(z - zc, r)  # contact line: smallest angle, apex: pi/2
+        idx = np.argsort(angle, kind="stable")
+    elif kind == "ls":
+        idx = np.argsort(-r, kind="stable")  # contact line (largest r) to the axis
+    elif kind == "as":
+        idx = np.argsort(r, kind="stable")  # contact line to the outer wall
+    else:
+        raise ValueError(f"unknown interface {kind!r}")
+    return r[idx], z[idx]
+
+
+def resample_curve(kind: str, r, z, s):
+    """(r(s), z(s), length) of an interface on the normalised arc-length grid ``s``."""
+    import numpy as np
+
+    r, z = order_interface(kind, r, z)
+    if r.size < 2:
+        nan = np.full(len(s), np.nan)
+        return nan, nan.copy(), math.nan
+    seg = np.hypot(np.diff(r), np.diff(z))
+    keep = np.concatenate([[True], seg > 0])  # drop duplicate nodes
+    r, z = r[keep], z[keep]
+    arc = np.concatenate([[0.0], np.cumsum(seg[seg > 0])])
+    length = float(arc[-1])
+    if not length > 0:
+        nan = np.full(len(s), np.nan)
+        return nan, nan.copy(), math.nan
+    t = arc / length
+    return np.interp(s, t, r), np.interp(s, t, z), length
+
+
+# --------------------------------------------------------------------------
+# reading one relaxation
+# --------------------------------------------------------------------------
+
+
+def read_relaxation(path: str) -> dict:
+    """Everything collect needs from one ``softdrop relax`` output (or failure record)."""
+    import numpy as np
+    import netCDF4
+
+    out = {"path": path, "scalars": {}, "scalar_attrs": {}, "curves": {}, "history": {},
+           "history_attrs": {}, "attrs": {}, "fields": {}}
+    with netCDF4.Dataset(path) as nc:
+        nc.set_auto_mask(True)
+        out["attrs"] = {k: nc.getncattr(k) for k in nc.ncattrs()}
+        for name, var in nc.variables.items():
+            attrs = {k: var.getncattr(k) for k in var.ncattrs() if k in ("units", "long_name", "standard_name", "comment")}
+            if var.ndim == 0 and var.dtype.kind in "fiub":
+                val = var[...]
+                out["scalars"][name] = float(np.ma.filled(np.ma.asarray(val, dtype=float), np.nan))
+                out["scalar_attrs"][name] = attrs
+            elif var.ndim == 1 and var.dtype.kind in "fiub":
+                data = np.ma.filled(np.ma.asarray(var[...], dtype=float), np.nan)
+                if name.startswith("history_"):
+                    out["history"][name] = data
+                    out["history_attrs"][name] = attrs
+                elif name[:3] in ("al_", "ls_", "as_") and name[3:] in ("r", "z"):
+                    out["curves"][name] = data
+                    out.setdefault("curve_attrs", {})[name] = attrs
+                elif name in FIELD_VARIABLES:
+                    out["fields"][name] = data
+    return out
+
+
+def write_failure_record(path: str, status: str, attrs: dict[str, str]) -> None:
+    """A netCDF file standing for a relaxation that produced no output (atomic write)."""
+    import netCDF4
+
+    tmp = f"{path}.tmp{os.getpid()}"
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    with netCDF4.Dataset(tmp, "w") as nc:
+        nc.setncattr("status", status)
+        nc.setncattr("failed", 1)
+        from softdrop import __version__
+
+        nc.setncattr("softdrop_version", __version__)
+        for k, v in attrs.items():
+            try:
+                nc.setncattr(k, float(v))
+            except ValueError:
+                nc.setncattr(k, str(v))
+        conv = nc.createVariable("converged", "i1")
+        conv.units = "1"
+        conv.long_name = "relaxation reached a stationary state (1) or not (0)"
+        conv.assignValue(0)
+    os.replace(tmp, path)
+
+
+# --------------------------------------------------------------------------
+# the dataset
+# --------------------------------------------------------------------------
+
+
+def _versions(records) -> tuple[str, str]:
+    sd, dx = set(), set()
+    for rec in records:
+        a = rec["attrs"]
+        if "softdrop_version" in a and not a.get("failed"):
+            sd.add(str(a["softdrop_version"]))
+        if "dolfinx_version" in a:
+            dx.add(str(a["dolfinx_version"]))
+    if not sd:
+        from softdrop import __version__
+
+        sd.add(__version__)
+    return ", ".join(sorted(sd)), ", ".join(sorted(dx)) or "unknown"
+
+
+def build(manifest: dict, read=read_relaxation):
+    """(dataset, nodes dataset) of a study manifest; ``read`` reads one relaxation file."""
+    import numpy as np
+    import xarray as xr
+
+    from softdrop import study as sd
+
+    coords = manifest["coords"]
+    case_dims = list(sd.CASE_DIMS)
+    case_shape = tuple(len(coords[d]) for d in case_dims)
+    n_rx = len(coords["rx"])
+    curves_cfg = manifest.get("curves") or {}
+    s = s_grid(curves_cfg.get("points", 401), curves_cfg.get("grading", 2.0))
+    n_s = len(s)
+    index = {d: {v: i for i, v in enumerate(coords[d])} for d in sd.DIMS}
+
+    def pos(case):
+        return tuple(index[d][case["coords"][d]] for d in case_dims)
+
+    full = case_shape + (n_rx,)
+    status = np.full(full, "not_requested", dtype=object)
+    requested = np.zeros(case_shape, dtype=np.int8)
+    rx_value = np.full(full, np.nan)
+    cap_radius = np.full(case_shape, np.nan)
+    G_value = np.full((len(coords["substrate"]), len(coords["G"])), np.nan)
+    scalars: dict[str, np.ndarray] = {}
+    scalar_attrs: dict[str, dict] = {}
+    inputs: dict[str, np.ndarray] = {}
+    curves = {f"{k}_{c}": np.full(full + (n_s,), np.nan) for k in INTERFACES for c in "rz"}
+    lengths = {k: np.full(full, np.nan) for k in INTERFACES}
+    raw: dict[tuple, dict] = {}
+    history: dict[tuple, dict] = {}
+    history_attrs: dict[str, dict] = {}
+    records = []
+
+    opt = {
+        "status": np.full(case_shape, "not_requested", dtype=object),
+        "rx": np.full(case_shape, np.nan),
+        "scalars": {},
+        "curves": {f"{k}_{c}": np.full(case_shape + (n_s,), np.nan) for k in INTERFACES for c in "rz"},
+        "lengths": {k: np.full(case_shape, np.nan) for k in INTERFACES},
+    }
+    opt_raw: dict[tuple, dict] = {}
+    opt_fields: dict[tuple, dict] = {}
+    opt_history: dict[tuple, dict] = {}
+
+    degree = None
+    fits: dict[tuple, dict] = {}
+
+    def take(rec, where, scal, curv, lens, raw_store, hist_store, attrs_store):
+        for name, val in rec["scalars"].items():
+            if name not in scal:
+                scal[name] = np.full(curv["al_r"].shape[:-1], np.nan)
+            scal[name][where] = val
+            if rec["scalar_attrs"].get(name) and name not in attrs_store:
+                attrs_store[name] = rec["scalar_attrs"][name]
+        nodes = {}
+        for k in INTERFACES:
+            r, z = rec["curves"].get(f"{k}_r"), rec["curves"].get(f"{k}_z")
+            if r is None or z is None:
+                continue
+            rr, zz, length = resample_curve(k, r, z, s)
+            curv[f"{k}_r"][where] = rr
+            curv[f"{k}_z"][where] = zz
+            lens[k][where] = length
+            nodes[k] = (np.asarray(r, dtype=float), np.asarray(z, dtype=float))
+        raw_store[where] = nodes
+        if rec["history"]:
+            hist_store[where] = rec["history"]
+            for name, a in rec["history_attrs"].items():
+                history_attrs.setdefault(name, a)
+
+    for case in manifest["cases"]:
+        p = pos(case)
+        requested[p] = 1
+        cap_radius[p] = case.get("cap_radius", math.nan) if case.get("cap_radius") is not None else math.nan
+        G_value[index["substrate"][case["coords"]["substrate"]], index["G"][case["coords"]["G"]]] = case["values"]["G"]
+        for j, (rxc, rxv, path) in enumerate(zip(case["rx_coords"], case["rx"], case["relax"])):
+            where = p + (index["rx"][rxc],)
+            rx_value[where] = rxv
+            rec = read(path)
+            records.append(rec)
+            a = rec["attrs"]
+            status[where] = str(a.get("status", "")) or ("converged" if rec["scalars"].get("converged") == 1 else "unknown")
+            for name in INPUT_VARIABLES:
+                if name in a:
+                    try:
+                        val = float(a[name])
+                    except (TypeError, ValueError):
+                        continue
+                    inputs.setdefault(name, np.full(full, np.nan))[where] = val
+            take(rec, where, scalars, curves, lengths, raw, history, scalar_attrs)
+        if case.get("fit") and os.path.exists(case["fit"]):
+            with open(case["fit"]) as fh:
+                fits[p] = json.load(fh)
+            degree = fits[p]["degree"] if degree is None else max(degree, fits[p]["degree"])
+        elif case.get("fit"):
+            fits[p] = {"status": "missing", "message": f"fit file {case['fit']} not found"}
+        if case.get("optimum"):
+            rec = read(case["optimum"])
+            records.append(rec)
+            a = rec["attrs"]
+            opt["status"][p] = str(a.get("status", "")) or "unknown"
+            try:
+                opt["rx"][p] = float(a.get("rx", math.nan))
+            except (TypeError, ValueError):
+                pass
+            take(rec, p, opt["scalars"], opt["curves"], opt["lengths"], opt_raw, opt_history, scalar_attrs)
+            if rec["fields"]:
+                opt_fields[p] = rec["fields"]
+        else:
+            opt["status"][p] = "not requested (optimise: false)"
+
+    # ------------------------------------------------------------------ dataset
+    dims_full = tuple(case_dims) + ("rx",)
+    ds = xr.Dataset()
+    coord_attrs = {
+        "substrate": {"long_name": "substrate (softdrop.materials.SUBSTRATES)"},
+        "volume": {"units": "um3", "long_name": "droplet volume V"},
+        "H": {"units": "um", "long_name": "substrate thickness H"},
+        "theta_s": {"units": "degree", "long_name": "solid opening angle theta_s of the Neumann construction"},
+    }
+    if manifest["G_kind"] == "relative":
+        coord_attrs["G"] = {"units": "1", "long_name": "shear modulus G relative to the substrate's G (see G_value)"}
+    else:
+        coord_attrs["G"] = {"units": "kPa", "long_name": "shear modulus G"}
+    if manifest["rx_kind"] == "relative":
+        coord_attrs["rx"] = {"units": "1", "long_name": "initial contact-line radius r_x relative to the rigid "
+                             "spherical-cap base radius (see rx_value, cap_radius)"}
+    else:
+        coord_attrs["rx"] = {"units": "um", "long_name": "initial contact-line radius r_x"}
+    for d in sd.DIMS:
+        vals = coords[d]
+        arr = np.array(vals, dtype=object if d == "substrate" else float)
+        if d == "substrate":
+            arr = np.array([str(v) for v in vals], dtype=object)
+        ds.coords[d] = (d, arr, coord_attrs[d])
+    ds.coords["s"] = ("s", s, {"units": "1", "long_name": "normalised arc length along each interface, "
+                               "0 at the contact line, 1 at its far end (apex, axis, outer wall)"})
+
+    def put(name, dims, data, units, long_name, **extra):
+        attrs = {"long_name": long_name}
+        if units is not None:
+            attrs["units"] = units
+        attrs.update(extra)
+        ds[name] = (dims, data, attrs)
+
+    put("requested", tuple(case_dims), requested, "1", "case is part of the study (1) or only a cell of the product grid (0)")
+    put("rx_value", dims_full, rx_value, "um", "initial contact-line radius r_x of the relaxation")
+    put("cap_radius", tuple(case_dims), cap_radius, "um",
+        "base radius of the rigid spherical cap with the case's volume and Young angle (NaN for explicit r_x grids)")
+    put("G_value", ("substrate", "G"), G_value, "kPa", "shear modulus G used in the relaxations")
+    put("status", dims_full, status, None, "status of the relaxation (solver status, failure or not_requested)")
+    for name in sorted(scalars):
+        u, ln = SCALAR_ATTRS.get(name, (None, name))
+        a = dict(scalar_attrs.get(name, {}))
+        a.setdefault("units", u or "1")
+        a.setdefault("long_name", ln)
+        ds[name] = (dims_full, scalars[name], a)
+    for name in sorted(inputs):
+        u, ln = INPUT_VARIABLES[name]
+        put(name, dims_full, inputs[name], u, ln)
+    for k in INTERFACES:
+        for c, what in (("r", "radial"), ("z", "vertical")):
+            put(f"{k}_{c}", dims_full + ("s",), curves[f"{k}_{c}"], "um",
+                f"{what} coordinate of the deformed {INTERFACE_NAMES[k]} on s (contact line to {CURVE_END[k]})")
+        put(f"{k}_length", dims_full, lengths[k], "um", f"arc length of the deformed {INTERFACE_NAMES[k]}")
+
+    n_step = max([len(v) for st in (history, opt_history) for h in st.values() for v in h.values()] or [0])
+
+    def stack_history(store, shape, dims):
+        if not store:
+            return
+        names = sorted({n for h in store.values() for n in h})
+        for name in names:
+            arr = np.full(shape + (n_step,), np.nan)
+            for where, h in store.items():
+                if name in h:
+                    arr[where + (slice(0, len(h[name])),)] = h[name]
+            u, ln = HISTORY_ATTRS.get(name, ("1", name))
+            a = dict(history_attrs.get(name, {}))
+            a.setdefault("units", u)
+            a.setdefault("long_name", ln)
+            yield name, dims + ("step",), arr, a, n_step
+
+    hist_len = 0
+    for name, dims, arr, a, n_step in stack_history(history, full, dims_full):
+        ds[name] = (dims, arr, a)
+        hist_len = max(hist_len, n_step)
+    for name, dims, arr, a, n_step in stack_history(opt_history, case_shape, tuple(case_dims)):
+        ds["opt_" + name] = (dims, arr, {**a, "long_name": "optimised shape: " + a["long_name"]})
+        hist_len = max(hist_len, n_step)
+    if hist_len:
+        ds.coords["step"] = ("step", np.arange(hist_len, dtype=np.int32), {"units": "1", "long_name": "accepted step index"})
+
+    # fit
+    deg = degree if degree is not None else int((manifest.get("fit") or {}).get("degree", 4))
+    fit_vars = {
+        "rx_opt": ("um", "optimised initial radius r_x* (minimum of the fitted energy; NaN unless inside the grid)"),
+        "energy_opt": ("fJ", "fitted energy at r_x*"),
+        "fit_residual": ("fJ", "rms residual of the polynomial fit of energy vs r_x"),
+        "fit_relative_residual": ("1", "rms residual of the fit relative to the energy range of the grid"),
+        "fit_condition": ("1", "condition number of the scaled Vandermonde matrix"),
+        "fit_curvature": ("fJ/um2", "second derivative of the fitted energy at r_x*"),
+        "fit_rx_center": ("um", "centre c of the fitted r_x range (x = (r_x - c)/h)"),
+        "fit_rx_halfwidth": ("um", "half-width h of the fitted r_x range (x = (r_x - c)/h)"),
+        "fit_energy_offset": ("fJ", "energy offset E0 of the fit (E = E0 + dE * sum_k a_k x**k)"),
+        "fit_energy_scale": ("fJ", "energy scale dE of the fit (E = E0 + dE * sum_k a_k x**k)"),
+        "fit_n_points": ("1", "converged relaxations used in the fit"),
+        "fit_inside_grid": ("1", "r_x* lies inside the r_x grid (1) or not (0)"),
+    }
+    json_key = {"rx_opt": "rx_opt", "energy_opt": "energy_opt", "fit_residual": "residual",
+                "fit_relative_residual": "relative_residual", "fit_condition": "condition",
+                "fit_curvature": "curvature", "fit_rx_center": "rx_center", "fit_rx_halfwidth": "rx_halfwidth",
+                "fit_energy_offset": "energy_offset", "fit_energy_scale": "energy_scale",
+                "fit_n_points": "n_points", "fit_inside_grid": "inside_grid"}
+    if fits or any(c.get("fit") for c in manifest["cases"]):
+        arrays = {k: np.full(case_shape, np.nan) for k in fit_vars}
+        coef = np.full(case_shape + (deg + 1,), np.nan)
+        fstatus = np.full(case_shape, "not_requested", dtype=object)
+        fmessage = np.full(case_shape, "", dtype=object)
+        for p, f in fits.items():
+            fstatus[p] = f.get("status", "missing")
+            fmessage[p] = f.get("message", "")
+            for k, jk in json_key.items():
+                v = f.get(jk, math.nan)
+                arrays[k][p] = float(v) if v is not None else math.nan
+            c = f.get("coefficients") or []
+            coef[p + (slice(0, len(c)),)] = c
+        for k, (u, ln) in fit_vars.items():
+            put(k, tuple(case_dims), arrays[k], u, ln)
+        ds.coords["power"] = ("power", np.arange(deg + 1, dtype=np.int32), {"units": "1", "long_name": "power k of x**k"})
+        put("fit_coefficient", tuple(case_dims) + ("power",), coef, "1",
+            "scaled polynomial coefficients a_k: E(r_x) = E0 + dE * sum_k a_k ((r_x - c)/h)**k "
+            "(fit_energy_offset, fit_energy_scale, fit_rx_center, fit_rx_halfwidth)")
+        put("fit_status", tuple(case_dims), fstatus, None,
+            "status of the energy fit: ok, too_few_points, ill_conditioned, no_minimum, outside_grid, poor_fit")
+        put("fit_message", tuple(case_dims), fmessage, None, "explanation of the fit status")
+
+    # optimum
+    put("opt_status", tuple(case_dims), opt["status"], None, "status of the optimised relaxation at r_x*")
+    put("opt_rx", tuple(case_dims), opt["rx"], "um", "initial radius r_x* of the optimised relaxation")
+    for name in sorted(opt["scalars"]):
+        u, ln = SCALAR_ATTRS.get(name, (None, name))
+        a = dict(scalar_attrs.get(name, {}))
+        a.setdefault("units", u or "1")
+        a["long_name"] = "optimised shape: " + a.get("long_name", ln)
+        ds["opt_" + name] = (tuple(case_dims), opt["scalars"][name], a)
+    for k in INTERFACES:
+        for c, what in (("r", "radial"), ("z", "vertical")):
+            put(f"opt_{k}_{c}", tuple(case_dims) + ("s",), opt["curves"][f"{k}_{c}"], "um",
+                f"optimised shape: {what} coordinate of the deformed {INTERFACE_NAMES[k]} on s")
+        put(f"opt_{k}_length", tuple(case_dims), opt["lengths"][k], "um",
+            f"optimised shape: arc length of the deformed {INTERFACE_NAMES[k]}")
+
+    n_failed = int(sum(1 for v in status.ravel() if str(v).startswith("failed")))
+    n_not_conv = int(np.nansum(scalars["converged"] == 0)) if "converged" in scalars else 0
+    sd_ver, dx_ver = _versions(records)
+    ds.attrs = {
+        "Conventions": "CF-1.10",
+        "title": manifest.get("title") or manifest["study"],
+        "study": manifest["study"],
+        "summary": manifest.get("description", ""),
+        "source": f"softdrop {sd_ver} (axisymmetric sharp-interface FEM, DOLFINx {dx_ver})",
+        "softdrop_version": sd_ver,
+        "dolfinx_version": dx_ver,
+        "history": f"created by softdrop collect from {len(records)} relaxation files",
+        "references": "PS droplets on soft PDMS (../shared/paper/ps-droplets-on-soft-pdms.tex)",
+        "config_digest": manifest.get("config_digest", ""),
+        "config": json.dumps(manifest.get("config", {}), sort_keys=True),
+        "rx_grid": manifest["rx_kind"],
+        "G_grid": manifest["G_kind"],
+        "resolution": str(manifest.get("resolution", "")),
+        "energy_variant": ", ".join(sorted({str(r["attrs"]["energy_variant"]) for r in records
+                                            if "energy_variant" in r["attrs"]})) or "unknown",
+        "n_relaxations": int(sum(len(c["relax"]) for c in manifest["cases"])),
+        "n_failed": n_failed,
+        "n_not_converged": n_not_conv,
+        "curves": "interfaces resampled on s from the contact line (s = 0) to apex / axis / outer wall (s = 1); "
+                  "raw nodes in the companion file <study>_nodes.nc",
+    }
+
+    # ------------------------------------------------------------------ raw nodes
+    nodes = xr.Dataset(coords={d: ds.coords[d] for d in sd.DIMS})
+    for prefix, store, shape, dims in (("", raw, full, dims_full), ("opt_", opt_raw, case_shape, tuple(case_dims))):
+        for k in INTERFACES:
+            n_max = max((len(v[k][0]) for v in store.values() if k in v), default=0)
+            if n_max == 0:
+                continue
+            rr = np.full(shape + (n_max,), np.nan)
+            zz = np.full(shape + (n_max,), np.nan)
+            cnt = np.zeros(shape, dtype=np.int32)
+            for where, v in store.items():
+                if k in v:
+                    r, z = v[k]
+                    rr[where + (slice(0, len(r)),)] = r
+                    zz[where + (slice(0, len(z)),)] = z
+                    cnt[where] = len(r)
+            dim = f"{prefix}{k}_node"
+            label = "optimised shape: " if prefix else ""
+            nodes[f"{prefix}{k}_r"] = (dims + (dim,), rr, {"units": "um", "long_name": f"{label}radial coordinate of the "
+                                       f"nodes of {INTERFACE_NAMES[k]} in solver order (NaN-padded)"})
+            nodes[f"{prefix}{k}_z"] = (dims + (dim,), zz, {"units": "um", "long_name": f"{label}vertical coordinate of "
+                                       f"the nodes of {INTERFACE_NAMES[k]} in solver order (NaN-padded)"})
+            nodes[f"{prefix}{k}_n"] = (dims, cnt, {"units": "1", "long_name": f"{label}number of nodes of {INTERFACE_NAMES[k]}"})
+    if opt_fields:
+        n_max = max(len(v) for f in opt_fields.values() for v in f.values())
+        for name, (u, ln) in FIELD_VARIABLES.items():
+            arr = np.full(case_shape + (n_max,), np.nan)
+            for where, f in opt_fields.items():
+                if name in f:
+                    arr[where + (slice(0, len(f[name])),)] = f[name]
+            nodes["opt_" + name] = (tuple(case_dims) + ("opt_stretch_point",), arr,
+                                    {"units": u, "long_name": "optimised shape: " + ln})
+    nodes.attrs = {k: ds.attrs[k] for k in ("Conventions", "study", "source", "softdrop_version", "dolfinx_version",
+                                           "config_digest", "references")}
+    nodes.attrs["title"] = f"{ds.attrs['title']}: raw interface nodes"
+    return ds, nodes
+
+
+def write_netcdf(ds, path: str) -> None:
+    """Atomic netCDF-4 write with compression of the float arrays."""
+    import numpy as np
+
+    encoding = {}
+    for name, var in ds.variables.items():
+        if var.dtype.kind == "f" and var.ndim >= 1 and var.size > 64:
+            encoding[name] = {"zlib": True, "complevel": 4}
+        if var.dtype.kind == "f" and name not in ds.coords:
+            encoding.setdefault(name, {})["_FillValue"] = np.nan
+        if var.dtype == object:
+            encoding[name] = {"dtype": str}
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    tmp = f"{path}.tmp{os.getpid()}"
+    ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
+    os.replace(tmp, path)
+
+
+# --------------------------------------------------------------------------
+# command line
+# --------------------------------------------------------------------------
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--manifest", metavar="MANIFEST.json", help="study manifest written by the workflow")
+    parser.add_argument("--out", metavar="STUDY.nc", help="the study dataset")
+    parser.add_argument("--nodes", metavar="STUDY_nodes.nc", help="companion file with the raw interface nodes")
+    parser.add_argument("--record-failure", metavar="CASE.nc",
+                        help="instead: write a failure record for a relaxation that produced no output")
+    parser.add_argument("--status", default="failed", help="status text of --record-failure")
+    parser.add_argument("--attr", action="append", default=[], metavar="KEY=VALUE",
+                        help="input attribute of --record-failure (repeatable)")
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.record_failure:
+        attrs = {}
+        for item in args.attr:
+            if "=" not in item:
+                print(f"softdrop collect: --attr needs KEY=VALUE, got {item!r}", file=sys.stderr)
+                return 2
+            k, v = item.split("=", 1)
+            attrs[k] = v
+        write_failure_record(args.record_failure, args.status, attrs)
+        print(f"recorded failure: {args.record_failure}: {args.status}")
+        return 0
+    missing = [o for o in ("manifest", "out", "nodes") if not getattr(args, o)]
+    if missing:
+        print(f"softdrop collect: missing --{', --'.join(missing)}", file=sys.stderr)
+        return 2
+    with open(args.manifest) as fh:
+        manifest = json.load(fh)
+    ds, nodes = build(manifest)
+    write_netcdf(ds, args.out)
+    write_netcdf(nodes, args.nodes)
+    n_fail, n_nc = ds.attrs["n_failed"], ds.attrs["n_not_converged"]
+    print(f"{args.out}: {ds.attrs['n_relaxations']} relaxations, dims "
+          + ", ".join(f"{d}={ds.sizes[d]}" for d in ds.dims))
+    if "fit_status" in ds:
+        bad = {str(v) for v in ds["fit_status"].values.ravel() if v not in ("ok", "not_requested")}
+        if bad:
+            print(f"WARNING: energy fits not ok in study {manifest['study']}: {', '.join(sorted(bad))} "
+                  "(see fit_status / fit_message)", file=sys.stderr)
+    if n_fail or n_nc:
+        print(f"WARNING: study {manifest['study']}: {n_fail} failed and {n_nc} non-converged relaxations "
+              "(present as NaN / converged = 0 with their status)", file=sys.stderr)
+    return 0

@@ -1,0 +1,579 @@
+"""Figures of a study, drawn from its datasets only (``softdrop figures``).
+
+``softdrop figures --dataset results/<study>/<study>.nc --nodes results/<study>/<study>_nodes.nc
+--kind KIND --out FIG.png`` draws one of
+
+energy_rx
+    stationary energy vs r_x with the 4th-order fit and its minimum r_x* (the paper's
+    energy-minima figure; with one case also the energy history of every relaxation);
+shapes_rx
+    stationary shapes for every r_x of the grid, the optimised shape in red, and a
+    close-up of the contact line;
+droplets
+    the optimised droplets of a substrate × volume study (the six comparison droplets)
+    with an inset magnifying the liquid–substrate interface at the contact line;
+compare_H / compare_theta_s / compare_G
+    optimised shapes overlaid along one swept parameter: global view and close-up
+    (for H the base height is subtracted from z, with an inset of the indentation);
+stretch
+    the local stretch sqrt(tr(FᵀF)/3) near the contact line (when the solver stored the
+    field) or the stretch radius drawn around the contact line, with a 100 nm bar;
+intro
+    the introductory droplets: all at one fixed 3 µm scale, then each at its own scale.
+
+Axes are in µm (close-ups in nm, relative to the contact line); the undeformed
+substrate surface z = H is dotted.  Where a case has no optimised shape (fit not ok,
+failed), the lowest-energy grid relaxation is drawn and the legend says so.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+
+KINDS = ("energy_rx", "shapes_rx", "droplets", "compare_H", "compare_theta_s", "compare_G", "stretch", "intro")
+
+CASE_DIMS = ("substrate", "volume", "G", "H", "theta_s")
+DIM_LABEL = {
+    "substrate": "",
+    "volume": "V = {} µm³",
+    "G": "G = {}",
+    "H": "H = {} µm",
+    "theta_s": "ϑs = {}°",
+}
+COLOR_AL, COLOR_LS, COLOR_AS = "tab:blue", "tab:red", "0.35"
+MAX_PANELS = 12
+
+
+# --------------------------------------------------------------------------
+# dataset helpers
+# --------------------------------------------------------------------------
+
+
+def requested_cases(ds):
+    """[{dim: coordinate value}] of the requested cases, in dataset order."""
+    import numpy as np
+
+    req = ds["requested"].values
+    out = []
+    for idx in zip(*np.nonzero(req)):
+        out.append({d: ds[d].values[i].item() if hasattr(ds[d].values[i], "item") else ds[d].values[i]
+                    for d, i in zip(CASE_DIMS, idx)})
+    return out
+
+
+def case_label(ds, case, skip=()):
+    parts = []
+    for d in CASE_DIMS:
+        if d in skip or ds.sizes[d] < 2 and d != "substrate":
+            continue
+        v = case[d]
+        if d == "G":
+            units = ds["G"].attrs.get("units", "")
+            parts.append(f"G = {v:g} × G₀" if units == "1" else f"G = {v:g} kPa")
+        elif d == "substrate":
+            parts.append(str(v))
+        else:
+            parts.append(DIM_LABEL[d].format(f"{v:g}"))
+    return ", ".join(parts)
+
+
+def shape_of(ds, case):
+    """The shape to draw for a case: the optimised one, else the lowest-energy grid one.
+
+    Returns a dict with r/z arrays of al, ls, as, the TPCL, H and a note.
+    """
+    import numpy as np
+
+    sub = ds.sel(case)
+    H = float(case["H"])
+    out = {"H": H, "note": "", "optimised": False}
+    if "opt_al_r" in ds and np.isfinite(sub["opt_al_r"].values).any():
+        for k in ("al", "ls", "as"):
+            out[k] = (sub[f"opt_{k}_r"].values, sub[f"opt_{k}_z"].values)
+        out["tpcl"] = (_scalar(sub, "opt_tpcl_r"), _scalar(sub, "opt_tpcl_z"))
+        out["stretch_radius"] = _scalar(sub, "opt_stretch_radius")
+        out["indentation"] = _scalar(sub, "opt_indentation")
+        out["rx"] = _scalar(sub, "opt_rx")
+        out["optimised"] = True
+        return out
+    if "energy" in ds and np.isfinite(sub["energy"].values).any():
+        i = int(np.nanargmin(sub["energy"].values))
+        g = sub.isel(rx=i)
+        for k in ("al", "ls", "as"):
+            out[k] = (g[f"{k}_r"].values, g[f"{k}_z"].values)
+        out["tpcl"] = (_scalar(g, "tpcl_r"), _scalar(g, "tpcl_z"))
+        out["stretch_radius"] = _scalar(g, "stretch_radius")
+        out["indentation"] = _scalar(g, "indentation")
+        out["rx"] = float(g["rx_value"])
+        out["note"] = "grid minimum, not optimised"
+        return out
+    return None
+
+
+def _scalar(sub, name):
+    if name not in sub:
+        return math.nan
+    try:
+        return float(sub[name].values)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def draw_shape(ax, shp, *, color=None, lw=1.2, label=None, mirror=True, z_offset=0.0, scale=1.0,
+               origin=(0.0, 0.0), ls_color=None, tpcl=True, alpha=1.0):
+    """Draw Γ_al, Γ_ls, Γ_as of a shape (µm × scale, relative to origin)."""
+    import numpy as np
+
+    r0, z0 = origin
+    sides = (1, -1) if mirror else (1,)
+    first = True
+    for k, default in (("al", COLOR_AL), ("ls", ls_color or COLOR_LS), ("as", COLOR_AS)):
+        r, z = shp[k]
+        if not np.isfinite(r).any():
+            continue
+        c = color or default
+        for sgn in sides:
+            ax.plot((sgn * r - r0) * scale, (z - z_offset - z0) * scale, color=c, lw=lw, alpha=alpha,
+                    label=label if first else None)
+            first = False
+    if tpcl and np.isfinite(shp["tpcl"][0]):
+        for sgn in sides:
+            ax.plot((sgn * shp["tpcl"][0] - r0) * scale, (shp["tpcl"][1] - z_offset - z0) * scale, "o",
+                    color=color or "k", ms=3.5, zorder=5)
+
+
+def undeformed(ax, z, **kw):
+    ax.axhline(z, color="k", ls=":", lw=0.8, **kw)
+
+
+def _finish(fig, path):
+    os.makedirs(os.path.dirname(os.path.abspath(path)) or ".", exist_ok=True)
+    tmp = f"{path}.tmp{os.getpid()}{os.path.splitext(path)[1]}"
+    fig.savefig(tmp, dpi=150, bbox_inches="tight")
+    os.replace(tmp, path)
+
+
+def _grid(n, ncols_max=3, size=(4.2, 3.4)):
+    import matplotlib.pyplot as plt
+
+    ncols = min(n, ncols_max)
+    nrows = math.ceil(n / ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(size[0] * ncols, size[1] * nrows), squeeze=False)
+    flat = axes.ravel()
+    for ax in flat[n:]:
+        ax.set_visible(False)
+    return fig, flat[:n]
+
+
+def _no_data(path, text):
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5, 3))
+    ax.text(0.5, 0.5, text, ha="center", va="center", wrap=True)
+    ax.set_axis_off()
+    _finish(fig, path)
+    plt.close(fig)
+
+
+def _zoom(ax, centre, half_width, aspect=1.0):
+    ax.set_xlim(centre[0] - half_width, centre[0] + half_width)
+    ax.set_ylim(centre[1] - half_width * aspect, centre[1] + half_width * aspect)
+
+
+# --------------------------------------------------------------------------
+# the figures
+# --------------------------------------------------------------------------
+
+
+def fig_energy_rx(ds, nodes, out):
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from softdrop.fit import evaluate
+
+    cases = requested_cases(ds)[:MAX_PANELS]
+    if not cases:
+        return _no_data(out, "no cases")
+    with_history = len(cases) == 1 and "history_energy" in ds
+    n = len(cases) + (1 if with_history else 0)
+    fig, axes = _grid(n, ncols_max=3 if n > 2 else 2, size=(4.6, 3.6))
+    if with_history:
+        ax = axes[0]
+        sub = ds.sel(cases[0])
+        cmap = plt.get_cmap("viridis")
+        rxv = sub["rx_value"].values
+        for i in range(ds.sizes["rx"]):
+            h = sub["history_energy"].isel(rx=i).values
+            h = h[np.isfinite(h)]
+            if h.size < 2:
+                continue
+            ax.semilogy(np.arange(h.size), h - h[-1] + 1e-12, color=cmap(i / max(1, ds.sizes["rx"] - 1)),
+                        label=f"r_x = {rxv[i]:.4g} µm")
+        ax.set_xlabel("accepted step")
+        ax.set_ylabel("F − F(∞) (fJ)")
+        ax.set_title("energy relaxation")
+        ax.legend(fontsize=7)
+        axes = axes[1:]
+    for ax, case in zip(axes, cases):
+        sub = ds.sel(case)
+        rx = sub["rx_value"].values
+        e = sub["energy"].values if "energy" in sub else np.full(rx.shape, np.nan)
+        conv = sub["converged"].values if "converged" in sub else np.ones(rx.shape)
+        ref = _scalar(sub, "energy_opt")
+        if not np.isfinite(ref):
+            ref = np.nanmin(e) if np.isfinite(e).any() else 0.0
+        ok = np.isfinite(e) & (conv == 1)
+        ax.plot(rx[ok], (e[ok] - ref), "o", color="tab:blue", label="stationary energy")
+        bad = np.isfinite(e) & (conv != 1)
+        if bad.any():
+            ax.plot(rx[bad], e[bad] - ref, "x", color="tab:red", label="not converged (not fitted)")
+        status = str(sub["fit_status"].values) if "fit_status" in sub else "no fit"
+        if "fit_coefficient" in sub and np.isfinite(sub["fit_coefficient"].values).all():
+            fit = {
+                "coefficients": sub["fit_coefficient"].values,
+                "rx_center": _scalar(sub, "fit_rx_center"),
+                "rx_halfwidth": _scalar(sub, "fit_rx_halfwidth"),
+                "energy_offset": _scalar(sub, "fit_energy_offset"),
+                "energy_scale": _scalar(sub, "fit_energy_scale"),
+            }
+            lo, hi = np.nanmin(rx[ok]), np.nanmax(rx[ok])
+            xx = np.linspace(lo, hi, 200)
+            ax.plot(xx, evaluate(fit, xx) - ref, "k:", label="4th-order fit" if len(fit["coefficients"]) == 5 else "fit")
+            if np.isfinite(_scalar(sub, "rx_opt")):
+                ax.plot(_scalar(sub, "rx_opt"), _scalar(sub, "energy_opt") - ref, "*", color="tab:red", ms=11,
+                        label=f"r_x* = {_scalar(sub, 'rx_opt'):.4g} µm")
+        ax.set_xlabel("initial radius r_x (µm)")
+        ax.set_ylabel("F − F* (fJ)" if np.isfinite(_scalar(sub, "energy_opt")) else "F − min F (fJ)")
+        title = case_label(ds, case)
+        ax.set_title(f"{title}\nfit: {status}", fontsize=9, color="k" if status == "ok" else "tab:red")
+        ax.legend(fontsize=7)
+        ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 3))
+    fig.tight_layout()
+    _finish(fig, out)
+    plt.close(fig)
+
+
+def fig_shapes_rx(ds, nodes, out):
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    cases = requested_cases(ds)[:4]
+    if not cases:
+        return _no_data(out, "no cases")
+    fig, axes = plt.subplots(len(cases), 2, figsize=(10, 3.8 * len(cases)), squeeze=False,
+                             gridspec_kw={"width_ratios": [1.6, 1]})
+    cmap = plt.get_cmap("viridis")
+    for row, case in zip(axes, cases):
+        sub = ds.sel(case)
+        H = float(case["H"])
+        n = ds.sizes["rx"]
+        opt = shape_of(ds, case)
+        for ax in row:
+            for i in range(n):
+                g = sub.isel(rx=i)
+                if not np.isfinite(g["al_r"].values).any():
+                    continue
+                shp = {k: (g[f"{k}_r"].values, g[f"{k}_z"].values) for k in ("al", "ls", "as")}
+                shp["tpcl"] = (_scalar(g, "tpcl_r"), _scalar(g, "tpcl_z"))
+                draw_shape(ax, shp, color=cmap(i / max(1, n - 1)), lw=0.9, mirror=False,
+                           label=f"r_x = {float(g['rx_value']):.4g} µm")
+            if opt is not None and opt["optimised"]:
+                draw_shape(ax, opt, color="tab:red", lw=1.8, mirror=False, label=f"optimised, r_x* = {opt['rx']:.4g} µm")
+            undeformed(ax, H)
+        ax0, ax1 = row
+        ax0.set_aspect("equal")
+        ax0.set_xlabel("r (µm)")
+        ax0.set_ylabel("z (µm)")
+        ax0.set_title(case_label(ds, case), fontsize=9)
+        top = np.nanmax(sub["al_z"].values) if np.isfinite(sub["al_z"].values).any() else H + 1
+        rmax = np.nanmax(sub["tpcl_r"].values) if "tpcl_r" in sub and np.isfinite(sub["tpcl_r"].values).any() else 1
+        ax0.set_xlim(0, 1.5 * rmax)
+        ax0.set_ylim(H - 0.4 * (top - H), top + 0.1 * (top - H))
+        ax0.legend(fontsize=6, loc="upper right")
+        tr = sub["tpcl_r"].values if "tpcl_r" in sub else np.array([np.nan])
+        tz = sub["tpcl_z"].values if "tpcl_z" in sub else np.array([np.nan])
+        if np.isfinite(tr).any():
+            c = (np.nanmean(tr), np.nanmean(tz))
+            w = max(0.6 * (np.nanmax(tr) - np.nanmin(tr)), 0.05 * c[0])
+            _zoom(ax1, c, w)
+        ax1.set_xlabel("r (µm)")
+        ax1.set_ylabel("z (µm)")
+        ax1.set_title("contact line region", fontsize=9)
+        ax1.set_aspect("equal", adjustable="datalim")
+    fig.tight_layout()
+    _finish(fig, out)
+    plt.close(fig)
+
+
+def _inset(ax, shp, half_width_um, *, loc=(0.58, 0.08, 0.38, 0.38)):
+    """Inset magnifying the contact line (nm, relative to the TPCL)."""
+    import numpy as np
+
+    if not np.isfinite(shp["tpcl"][0]):
+        return None
+    ins = ax.inset_axes(list(loc))
+    draw_shape(ins, shp, mirror=False, scale=1e3, origin=shp["tpcl"], lw=1.0)
+    undeformed(ins, (shp["H"] - shp["tpcl"][1]) * 1e3)
+    w = half_width_um * 1e3
+    ins.set_xlim(-w, w)
+    ins.set_ylim(-w, w)
+    ins.set_aspect("equal")
+    ins.tick_params(labelsize=6)
+    ins.set_xlabel("Δr (nm)", fontsize=6, labelpad=1)
+    ins.set_ylabel("Δz (nm)", fontsize=6, labelpad=1)
+    return ins
+
+
+def fig_droplets(ds, nodes, out):
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    cases = requested_cases(ds)
+    by_sub: dict[str, list] = {}
+    for c in cases:
+        by_sub.setdefault(c["substrate"], []).append(c)
+    if not by_sub:
+        return _no_data(out, "no cases")
+    nrows = len(by_sub)
+    ncols = max(len(v) for v in by_sub.values())
+    fig, axes = plt.subplots(nrows, ncols, figsize=(4.4 * ncols, 3.4 * nrows), squeeze=False)
+    for r, (sub_name, cs) in enumerate(by_sub.items()):
+        cs = sorted(cs, key=lambda c: -c["volume"])  # largest left, as in the paper
+        for j in range(ncols):
+            ax = axes[r, j]
+            if j >= len(cs):
+                ax.set_visible(False)
+                continue
+            shp = shape_of(ds, cs[j])
+            if shp is None:
+                ax.text(0.5, 0.5, "no result", ha="center", transform=ax.transAxes)
+                continue
+            draw_shape(ax, shp, label=shp["note"] or None)
+            undeformed(ax, shp["H"])
+            R = shp["tpcl"][0] if np.isfinite(shp["tpcl"][0]) else 1.0
+            top = np.nanmax(shp["al"][1])
+            ax.set_xlim(-1.4 * R, 1.4 * R)
+            ax.set_ylim(shp["H"] - 0.35 * (top - shp["H"]) - 0.05 * R, top + 0.15 * (top - shp["H"]))
+            ax.set_aspect("equal")
+            ax.set_xlabel("r (µm)")
+            ax.set_ylabel("z (µm)")
+            ax.set_title(f"{sub_name}, V = {cs[j]['volume']:g} µm³, R = {R:.3g} µm", fontsize=9)
+            _inset(ax, shp, max(0.08 * R, 0.01), loc=(0.62, 0.62, 0.36, 0.36))
+            if shp["note"]:
+                ax.legend(fontsize=6, loc="lower left")
+    fig.tight_layout()
+    _finish(fig, out)
+    plt.close(fig)
+
+
+def _other_cases(ds, dim):
+    """Groups of requested cases that differ only in ``dim``."""
+    groups: dict[tuple, list] = {}
+    for c in requested_cases(ds):
+        key = tuple((d, c[d]) for d in CASE_DIMS if d != dim)
+        groups.setdefault(key, []).append(c)
+    return [g for g in groups.values() if len(g) >= 2] or list(groups.values())
+
+
+def fig_compare(ds, nodes, out, dim):
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    groups = _other_cases(ds, dim)[:4]
+    if not groups:
+        return _no_data(out, "no cases")
+    fig, axes = plt.subplots(len(groups), 2, figsize=(10.5, 4.0 * len(groups)), squeeze=False)
+    colors = plt.get_cmap("tab10")
+    for row, group in zip(axes, groups):
+        ax0, ax1 = row
+        group = sorted(group, key=lambda c: c[dim])
+        shapes = [(c, shape_of(ds, c)) for c in group]
+        shapes = [(c, s) for c, s in shapes if s is not None]
+        if not shapes:
+            ax0.text(0.5, 0.5, "no result", ha="center", transform=ax0.transAxes)
+            continue
+        for i, (c, shp) in enumerate(shapes):
+            z_off = shp["H"] if dim == "H" else 0.0
+            lab = case_label(ds, c, skip=[d for d in CASE_DIMS if d != dim]) or f"{dim} = {c[dim]}"
+            if shp["note"]:
+                lab += f" ({shp['note']})"
+            for ax in row:
+                draw_shape(ax, shp, color=colors(i), mirror=ax is ax0, z_offset=z_off, label=lab, lw=1.3)
+        ref = shapes[0][1]
+        base = 0.0 if dim == "H" else ref["H"]
+        for ax in row:
+            undeformed(ax, base)
+        R = ref["tpcl"][0] if np.isfinite(ref["tpcl"][0]) else 1.0
+        top = np.nanmax(ref["al"][1]) - (ref["H"] if dim == "H" else 0.0)
+        ax0.set_xlim(-1.4 * R, 1.4 * R)
+        ax0.set_ylim(base - 0.35 * (top - base) - 0.05 * R, top + 0.15 * (top - base))
+        ax0.set_aspect("equal")
+        ax0.set_xlabel("r (µm)")
+        ax0.set_ylabel("z − H (µm)" if dim == "H" else "z (µm)")
+        title = case_label(ds, group[0], skip=[dim])
+        ax0.set_title(f"{title}: global shape", fontsize=9)
+        ax0.legend(fontsize=7, loc="upper right")
+        # magnified: contact line region (theta_s: a few nm; G: about 3x; H: the indentation)
+        tp = ref["tpcl"]
+        z_off = ref["H"] if dim == "H" else 0.0
+        if dim == "theta_s":
+            w = 0.03
+        elif dim == "G":
+            w = R / 3.0
+        else:
+            w = 0.15 * R
+        if np.isfinite(tp[0]):
+            _zoom(ax1, (tp[0], tp[1] - z_off), w, aspect=0.6)
+        ax1.set_xlabel("r (µm)")
+        ax1.set_ylabel("z − H (µm)" if dim == "H" else "z (µm)")
+        ax1.set_title("magnified near the contact line", fontsize=9)
+        if dim == "H":
+            ins = ax0.inset_axes([0.06, 0.06, 0.3, 0.3])
+            for i, (c, shp) in enumerate(shapes):
+                r, z = shp["ls"]
+                ins.plot(r, (z - shp["H"]) * 1e3, color=colors(i))
+            ins.set_xlim(0, 0.3 * R)
+            ins.tick_params(labelsize=6)
+            ins.set_title("indentation (nm)", fontsize=6)
+        if dim == "theta_s":
+            ax1.set_xlabel("r (µm)")
+    fig.tight_layout()
+    _finish(fig, out)
+    plt.close(fig)
+
+
+def fig_stretch(ds, nodes, out):
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    cases = requested_cases(ds)[:3]
+    if not cases:
+        return _no_data(out, "no cases")
+    fig, axes = plt.subplots(1, len(cases), figsize=(5.2 * len(cases), 4.4), squeeze=False)
+    for ax, case in zip(axes[0], cases):
+        shp = shape_of(ds, case)
+        if shp is None:
+            ax.text(0.5, 0.5, "no result", ha="center", transform=ax.transAxes)
+            continue
+        tp = shp["tpcl"]
+        w = 0.15  # µm half-width of the window
+        have_field = nodes is not None and "opt_stretch" in nodes
+        if have_field:
+            f = nodes.sel(case)
+            rr, zz, vv = (f[n].values for n in ("opt_stretch_r", "opt_stretch_z", "opt_stretch"))
+            ok = np.isfinite(rr) & np.isfinite(zz) & np.isfinite(vv)
+            sc = ax.tricontourf((rr[ok] - tp[0]) * 1e3, (zz[ok] - tp[1]) * 1e3, vv[ok], levels=20, cmap="magma")
+            fig.colorbar(sc, ax=ax, label="√(tr(FᵀF)/3)")
+        draw_shape(ax, shp, mirror=False, scale=1e3, origin=tp, lw=1.2, color="w" if have_field else None)
+        sr = shp.get("stretch_radius", math.nan)
+        if np.isfinite(sr):
+            t = np.linspace(0, 2 * np.pi, 200)
+            ax.plot(sr * 1e3 * np.cos(t), sr * 1e3 * np.sin(t), "--", color="tab:orange",
+                    label=f"stretch > 1.1 within {sr * 1e3:.3g} nm")
+        ax.plot([-0.9 * w * 1e3, -0.9 * w * 1e3 + 100], [-0.85 * w * 1e3] * 2, "k-", lw=3)
+        ax.text(-0.9 * w * 1e3 + 50, -0.8 * w * 1e3, "100 nm", ha="center", fontsize=8)
+        undeformed(ax, (shp["H"] - tp[1]) * 1e3)
+        ax.set_xlim(-w * 1e3, w * 1e3)
+        ax.set_ylim(-w * 1e3, w * 1e3)
+        ax.set_aspect("equal")
+        ax.set_xlabel("r − r_TPCL (nm)")
+        ax.set_ylabel("z − z_TPCL (nm)")
+        note = "" if have_field else "\n(stretch field not stored by the solver: stretch radius only)"
+        ax.set_title(f"{case_label(ds, case)}{note}", fontsize=9)
+        ax.legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    _finish(fig, out)
+    plt.close(fig)
+
+
+def fig_intro(ds, nodes, out):
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    cases = sorted(requested_cases(ds), key=lambda c: -c["volume"])[:4]
+    shapes = [(c, shape_of(ds, c)) for c in cases]
+    shapes = [(c, s) for c, s in shapes if s is not None]
+    if not shapes:
+        return _no_data(out, "no cases")
+    n = len(shapes)
+    fig = plt.figure(figsize=(4.2 * n, 7.0))
+    gs = fig.add_gridspec(2, n, height_ratios=[1, 1])
+    top = fig.add_subplot(gs[0, :])
+    x0 = 0.0
+    for i, (c, shp) in enumerate(shapes):
+        R = shp["tpcl"][0] if np.isfinite(shp["tpcl"][0]) else 1.0
+        draw_shape(top, shp, origin=(-x0, 0.0), z_offset=shp["H"], tpcl=False)
+        top.text(x0, -0.35, f"R ≈ {R * 1e3:.3g} nm" if R < 1 else f"R ≈ {R:.3g} µm", ha="center", fontsize=8)
+        x0 += 2 * R + 1.0
+    undeformed(top, 0.0)
+    top.set_xlim(-shapes[0][1]["tpcl"][0] - 0.5, -shapes[0][1]["tpcl"][0] - 0.5 + max(x0, 6.0) + 0.5)
+    top.set_ylim(-0.6, 2.4)
+    top.set_aspect("equal")
+    top.set_xlabel("r (µm)")
+    top.set_ylabel("z − H (µm)")
+    top.set_title("all droplets at the same scale (µm)", fontsize=9)
+    for i, (c, shp) in enumerate(shapes):
+        ax = fig.add_subplot(gs[1, i])
+        R = shp["tpcl"][0] if np.isfinite(shp["tpcl"][0]) else 1.0
+        unit, sc = ("nm", 1e3) if R < 0.5 else ("µm", 1.0)
+        draw_shape(ax, shp, scale=sc, origin=(0.0, shp["H"]))
+        undeformed(ax, 0.0)
+        hmax = (np.nanmax(shp["al"][1]) - shp["H"]) * sc
+        ax.set_xlim(-1.5 * R * sc, 1.5 * R * sc)
+        ax.set_ylim(-0.6 * hmax - 0.1 * R * sc, 1.2 * hmax)
+        ax.set_aspect("equal")
+        ax.set_xlabel(f"r ({unit})")
+        ax.set_ylabel(f"z − H ({unit})")
+        ax.set_title(f"{c['substrate']}, V = {c['volume']:.3g} µm³", fontsize=9)
+    fig.tight_layout()
+    _finish(fig, out)
+    plt.close(fig)
+
+
+def draw(kind: str, ds, nodes, out: str) -> None:
+    """Draw figure ``kind`` of the study dataset ``ds`` (companion ``nodes``) to ``out``."""
+    if kind == "energy_rx":
+        fig_energy_rx(ds, nodes, out)
+    elif kind == "shapes_rx":
+        fig_shapes_rx(ds, nodes, out)
+    elif kind == "droplets":
+        fig_droplets(ds, nodes, out)
+    elif kind in ("compare_H", "compare_theta_s", "compare_G"):
+        fig_compare(ds, nodes, out, kind.split("_", 1)[1])
+    elif kind == "stretch":
+        fig_stretch(ds, nodes, out)
+    elif kind == "intro":
+        fig_intro(ds, nodes, out)
+    else:
+        raise ValueError(f"unknown figure kind {kind!r}; known: {', '.join(KINDS)}")
+
+
+# --------------------------------------------------------------------------
+# command line
+# --------------------------------------------------------------------------
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--dataset", required=True, metavar="STUDY.nc", help="study dataset (softdrop collect)")
+    parser.add_argument("--nodes", metavar="STUDY_nodes.nc", help="companion file with raw nodes / fields")
+    parser.add_argument("--kind", required=True, choices=KINDS, help="which figure")
+    parser.add_argument("--out", required=True, metavar="FIG.png", help="output image (png, pdf, svg)")
+
+
+def run(args: argparse.Namespace) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import xarray as xr
+
+    with xr.open_dataset(args.dataset) as ds:
+        nodes = xr.open_dataset(args.nodes) if args.nodes else None
+        try:
+            draw(args.kind, ds.load(), nodes, args.out)
+        finally:
+            if nodes is not None:
+                nodes.close()
+    print(f"wrote {args.out}")
+    return 0

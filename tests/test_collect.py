@@ -1,0 +1,255 @@
+"""softdrop collect on synthetic relaxation files with the solver's netCDF schema.
+
+The files written by :func:`make_case` follow the output contract of ``softdrop relax``
+(scalars with units/long_name, interface curves on their own node dimensions, history
+over ``step``, every input as attribute); they are test data, not solver results.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+
+import numpy as np
+import pytest
+
+from softdrop import collect as co
+from softdrop import study as sd
+
+xr = pytest.importorskip("xarray")
+
+SCALARS = {
+    "energy": ("fJ", "total free energy"),
+    "energy_elastic": ("fJ", "elastic energy"),
+    "energy_volumetric": ("fJ", "volumetric energy"),
+    "energy_as": ("fJ", "surface energy as"),
+    "energy_al": ("fJ", "surface energy al"),
+    "energy_ls": ("fJ", "surface energy ls"),
+    "tpcl_r": ("um", "TPCL radius"),
+    "tpcl_z": ("um", "TPCL height"),
+    "tpcl_elevation": ("um", "TPCL elevation"),
+    "indentation": ("um", "indentation"),
+    "contact_angle": ("degree", "apparent contact angle"),
+    "solid_angle": ("degree", "solid angle"),
+    "volume_error": ("1", "volume error"),
+    "stretch_radius": ("um", "stretch radius"),
+    "converged": ("1", "converged"),
+    "n_steps": ("1", "steps"),
+    "n_newton": ("1", "Newton iterations"),
+    "wall_time": ("s", "wall time"),
+}
+
+
+def synthetic_energy(rx, rx_star=1.0, G=224.0):
+    """A smooth energy with a minimum at rx_star (fJ); offset like γ_as π L²."""
+    d = rx - rx_star
+    return 2.0e4 + 0.8 * d**2 + 0.3 * d**3 + 0.02 * (224.0 / G)
+
+
+def make_case(path, *, substrate="SG186", volume=0.85, rx=1.0, G=224.0, H=7.0, theta_s=0.0,
+              rx_star=None, converged=1, shuffle=True, seed=0, stretch_field=False, n_al=40, n_ls=60, n_as=80):
+    """Write one synthetic relaxation output with the solver's schema."""
+    from softdrop.geometry import cap_base_radius, cap_height, ellipsoid_rz
+
+    rng = np.random.default_rng(seed)
+    if rx_star is None:
+        rx_star = 1.02 * cap_base_radius(volume, 53.43)
+    a = rx  # pinned contact line
+    h = cap_height(volume, a)
+    Rc = (a**2 + h**2) / (2 * h)
+    depth = 0.03 * a * (224.0 / G) * (7.0 / H) ** 0.2
+    elev = 0.028 * a * (224.0 / G)
+    zt = H + elev
+    # Γ_al: spherical cap from the TPCL to the apex
+    th0 = math.asin(a / Rc)
+    th = np.linspace(0.0, th0, n_al)
+    al_r = Rc * np.sin(th)
+    al_z = zt + (Rc * np.cos(th) - Rc * math.cos(th0))
+    # Γ_ls: indented bowl, Γ_as: decaying ridge
+    ls_r = np.linspace(0.0, a, n_ls)
+    ls_z = H - depth * (1 - (ls_r / a) ** 2) + (elev + depth) * (ls_r / a) ** 12
+    as_r = a + np.concatenate([[0.0], np.geomspace(1e-4, 20.0, n_as - 1)])
+    as_z = H + elev * np.exp(-(as_r - a) / 0.08)
+    if shuffle:
+        for arr_r, arr_z in ((al_r, al_z), (ls_r, ls_z), (as_r, as_z)):
+            p = rng.permutation(arr_r.size)
+            arr_r[:] = arr_r[p]
+            arr_z[:] = arr_z[p]
+    e = synthetic_energy(rx, rx_star, G)
+    values = {
+        "energy": e, "energy_elastic": 0.1, "energy_volumetric": 1e-6, "energy_as": e - 5,
+        "energy_al": 3.0, "energy_ls": 2.0, "tpcl_r": a, "tpcl_z": zt, "tpcl_elevation": elev,
+        "indentation": depth, "contact_angle": math.degrees(2 * math.atan(h / a)), "solid_angle": 0.5,
+        "volume_error": 1e-5, "stretch_radius": 0.006, "converged": converged, "n_steps": 30,
+        "n_newton": 70, "wall_time": 12.5,
+    }
+    ds = xr.Dataset()
+    for k, (u, ln) in SCALARS.items():
+        ds[k] = ((), values[k], {"units": u, "long_name": ln})
+    for k, r, z in (("al", al_r, al_z), ("ls", ls_r, ls_z), ("as", as_r, as_z)):
+        ds[f"{k}_r"] = (f"{k}_node", r, {"units": "um", "long_name": f"{k} r"})
+        ds[f"{k}_z"] = (f"{k}_node", z, {"units": "um", "long_name": f"{k} z"})
+    n_step = 10 + int(rng.integers(0, 5))
+    ds["history_energy"] = ("step", e + np.geomspace(1.0, 1e-9, n_step), {"units": "fJ", "long_name": "energy"})
+    ds["history_tau"] = ("step", np.geomspace(1e-4, 1.0, n_step), {"units": "1", "long_name": "tau"})
+    ds["history_newton"] = ("step", np.full(n_step, 2), {"units": "1", "long_name": "newton"})
+    if stretch_field:
+        pr = a + rng.uniform(-0.15, 0.15, 500)
+        pz = zt + rng.uniform(-0.15, 0.0, 500)
+        dist = np.hypot(pr - a, pz - zt)
+        ds["stretch_r"] = ("stretch_point", pr, {"units": "um", "long_name": "r"})
+        ds["stretch_z"] = ("stretch_point", pz, {"units": "um", "long_name": "z"})
+        ds["stretch"] = ("stretch_point", 1 + 0.01 / (dist + 0.01), {"units": "1", "long_name": "stretch"})
+    ds.attrs = {
+        "substrate": substrate, "volume": volume, "rx": rx, "rz": ellipsoid_rz(volume, rx), "G": G,
+        "K": 1000 * G, "H": H, "L": 3 * H, "theta_s": theta_s, "gamma_as": 15.0, "gamma_al": 18.8,
+        "gamma_ls": 3.8, "energy_variant": "stress-free", "resolution": "coarse",
+        "status": "converged" if converged else "step cap reached", "softdrop_version": "0.1.0",
+        "dolfinx_version": "0.11.0",
+    }
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    ds.to_netcdf(path)
+    return path
+
+
+def make_study(tmp_path, spec, config=None, *, fail=(), not_converged=(), stretch=False):
+    """Synthetic relaxation, fit and optimum files and the manifest of one study."""
+    from softdrop import fit as fitmod
+
+    config = config or {"curves": {"points": 101, "grading": 2.0}, "fit": {}}
+    st = sd.expand_study("demo", spec, config)
+    paths = {k: str(tmp_path / v) for k, v in {
+        "relax": "{study}/relax/{stem}/rx{rx}.nc",
+        "fit": "{study}/fit/{stem}.json",
+        "optimum": "{study}/optimum/{stem}.nc",
+    }.items()}
+    m = sd.manifest(st, paths, config)
+    for case, c in zip(m["cases"], st.cases):
+        v = case["values"]
+        for j, (rx, p) in enumerate(zip(case["rx"], case["relax"])):
+            if (c.stem, j) in fail:
+                co.write_failure_record(p, "failed: softdrop relax exited with code 1", {"rx": rx})
+                continue
+            make_case(p, substrate=v["substrate"], volume=v["volume"], rx=rx, G=v["G"], H=v["H"],
+                      theta_s=v["theta_s"], converged=0 if (c.stem, j) in not_converged else 1, seed=j)
+        cases = [fitmod.read_case(p) for p in case["relax"]]
+        res = fitmod.fit_energy([x["rx"] for x in cases], [x["energy"] for x in cases],
+                                [x["converged"] for x in cases])
+        os.makedirs(os.path.dirname(case["fit"]), exist_ok=True)
+        with open(case["fit"], "w") as fh:
+            json.dump(res, fh)
+        if res["status"] == "ok":
+            make_case(case["optimum"], substrate=v["substrate"], volume=v["volume"], rx=res["rx_opt"],
+                      G=v["G"], H=v["H"], theta_s=v["theta_s"], stretch_field=stretch)
+        else:
+            co.write_failure_record(case["optimum"], f"not relaxed: fit status {res['status']}", {"rx": "nan"})
+    return m
+
+
+SPEC = {
+    "substrate": ["SG186"],
+    "volume": [0.85],
+    "rx": {"span": 0.1, "points": 7},
+    "G": {"relative": [1.0, 0.0625]},
+    "H": [7.0],
+    "theta_s": [0.0],
+}
+
+
+def test_order_and_resample_recover_a_shuffled_cap():
+    s = co.s_grid(51, 2.0)
+    th = np.linspace(0, 0.9, 30)
+    r, z = np.sin(th), 7 + np.cos(th) - math.cos(0.9)
+    p = np.random.default_rng(1).permutation(30)
+    rr, zz, length = co.resample_curve("al", r[p], z[p], s)
+    assert rr[0] == pytest.approx(math.sin(0.9))  # s = 0 at the contact line
+    assert rr[-1] == pytest.approx(0.0, abs=1e-12)  # s = 1 at the apex
+    assert length == pytest.approx(0.9, rel=1e-3)
+    assert np.all(np.diff(rr) <= 1e-12)
+    rr, zz, _ = co.resample_curve("as", np.array([3.0, 1.0, 2.0]), np.zeros(3), s)
+    assert rr[0] == 1.0 and rr[-1] == 3.0
+    rr, zz, _ = co.resample_curve("ls", np.array([0.0, 1.0, 0.5]), np.zeros(3), s)
+    assert rr[0] == 1.0 and rr[-1] == 0.0
+
+
+def test_collect_builds_a_cf_dataset(tmp_path):
+    m = make_study(tmp_path, SPEC, fail={("SG186/V0.85_H7_G224_ts0", 2)}, stretch=True)
+    ds, nodes = co.build(m)
+    out, out_nodes = tmp_path / "demo.nc", tmp_path / "demo_nodes.nc"
+    co.write_netcdf(ds, str(out))
+    co.write_netcdf(nodes, str(out_nodes))
+    back = xr.open_dataset(out)
+    for d in sd.DIMS:
+        assert d in back.dims
+    assert back.sizes["rx"] == 7 and back.sizes["G"] == 2 and back.sizes["s"] == 101
+    assert back["G"].attrs["units"] == "1"
+    assert list(back["G_value"].sel(substrate="SG186").values) == [14.0, 224.0]
+    assert not any(isinstance(back.indexes[k], __import__("pandas").MultiIndex) for k in back.indexes)
+    for name, var in back.variables.items():
+        assert "long_name" in var.attrs, name
+        if var.dtype.kind in "fiu":
+            assert "units" in var.attrs, name
+    for k in ("Conventions", "title", "source", "config_digest"):
+        assert back.attrs[k]
+    assert "DOLFINx 0.11.0" in back.attrs["source"]
+    sel = back.sel(substrate="SG186", volume=0.85, H=7.0, theta_s=0.0)
+    # the failed relaxation is present, NaN, with its status
+    st = sel["status"].sel(G=1.0).values
+    assert st[2].startswith("failed")
+    assert np.isnan(sel["energy"].sel(G=1.0).values[2])
+    assert sel["converged"].sel(G=1.0).values[2] == 0
+    assert np.isfinite(sel["energy"].sel(G=1.0).values[[0, 1, 3, 4, 5, 6]]).all()
+    # fit and optimum
+    assert (sel["fit_status"].values == "ok").all()
+    rxo = sel["rx_opt"].values
+    assert (rxo > sel["rx_value"].min("rx").values).all() and (rxo < sel["rx_value"].max("rx").values).all()
+    assert "rx" not in back["opt_al_r"].dims and "s" in back["opt_al_r"].dims
+    assert np.isfinite(sel["opt_al_r"].values).all()
+    assert sel["opt_al_r"].values[0, 0] == pytest.approx(sel["opt_tpcl_r"].values[0])
+    assert back.sizes["power"] == 5
+    # companion file: raw nodes and stretch field
+    nb = xr.open_dataset(out_nodes)
+    assert nb.sizes["al_node"] == 40 and "opt_stretch" in nb
+    assert int(nb["al_n"].sel(substrate="SG186", volume=0.85, H=7.0, theta_s=0.0, G=1.0).values[0]) == 40
+
+
+def test_blocks_leave_not_requested_cells(tmp_path):
+    spec = {
+        "blocks": [
+            {"substrate": ["SG184"], "volume": [2.16]},
+            {"substrate": ["SG186"], "volume": [0.85]},
+        ],
+        "rx": {"span": 0.1, "points": 5},
+        "G": {"relative": [1.0]},
+    }
+    m = make_study(tmp_path, spec)
+    ds, _ = co.build(m)
+    assert ds.sizes["substrate"] == 2 and ds.sizes["volume"] == 2
+    assert int(ds["requested"].sum()) == 2
+    cell = ds.sel(substrate="SG184", volume=0.85)
+    assert (cell["status"].values == "not_requested").all()
+    assert np.isnan(cell["energy"].values).all()
+    assert ds["G_value"].sel(substrate="SG184").item() == 298.0
+
+
+def test_record_failure_cli(tmp_path):
+    from softdrop.cli import main
+
+    out = tmp_path / "f.nc"
+    assert main(["collect", "--record-failure", str(out), "--status", "failed: boom", "--attr", "rx=1.5"]) == 0
+    ds = xr.open_dataset(out)
+    assert ds.attrs["status"] == "failed: boom" and ds.attrs["rx"] == 1.5 and int(ds["converged"]) == 0
+
+
+def test_figures_draw_every_kind(tmp_path):
+    from softdrop import figures
+
+    spec = {"substrate": ["SG186"], "volume": [0.85, 0.042], "rx": {"span": 0.1, "points": 6},
+            "G": {"relative": [1.0, 0.0625]}, "H": [5.0, 7.0], "theta_s": [0.0, 40.0]}
+    m = make_study(tmp_path, spec, stretch=True)
+    ds, nodes = co.build(m)
+    for kind in figures.KINDS:
+        out = tmp_path / "fig" / f"{kind}.png"
+        figures.draw(kind, ds, nodes, str(out))
+        assert out.stat().st_size > 5000, kind

@@ -1,0 +1,23 @@
+# Reference meshes: one per (resolution, substrate, V, H, r_x). The refinement length scale
+# comes from the substrate's nominal γ/G, so one mesh serves every G and ϑ_s of a study and
+# is shared between studies.
+
+
+rule mesh:
+    output:
+        MESH,
+    log:
+        log_path("meshes", "{resolution}", "{substrate}", "V{volume}_H{H}_rx{rx}.log"),
+    params:
+        resolution=lambda wc: sd.resolution_args(config, wc.resolution),
+        softdrop=SOFTDROP,
+    conda:
+        "../envs/softdrop.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    shell:
+        "OMP_NUM_THREADS=1 {params.softdrop} mesh --substrate {wildcards.substrate}"
+        " --volume {wildcards.volume} --rx {wildcards.rx} --H {wildcards.H}"
+        " {params.resolution} --out {output} > {log} 2>&1"

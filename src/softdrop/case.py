@@ -1,0 +1,158 @@
+"""One case, end to end: parameters → mesh → relaxation → observables → Dataset.
+
+This is the function behind ``softdrop relax``; tests and benchmarks call it directly.
+All validation happens in :func:`CaseSpec.create` before anything expensive starts.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, field
+
+from softdrop import materials
+from softdrop.mesh import Geometry, Resolution
+
+#: Substrate energy variants, see :mod:`softdrop.model`.
+ENERGY_VARIANTS = ("paper", "stress-free")
+
+
+@dataclass(frozen=True)
+class CaseSpec:
+    """Everything that defines one relaxation (µm, kPa, mN/m, degree)."""
+
+    substrate: str
+    geometry: Geometry
+    G: float
+    K: float | None
+    tensions: materials.Tensions
+    theta_s: float
+    energy: str
+    resolution: Resolution
+    settings: dict = field(default_factory=dict)
+
+    @classmethod
+    def create(
+        cls,
+        substrate: str = "SG186",
+        volume: float = 0.85,
+        rx: float = 1.0,
+        *,
+        G: float | None = None,
+        K: float | None = None,
+        H: float | None = None,
+        L: float | None = None,
+        theta_s: float = 0.0,
+        gamma_as: float | None = None,
+        gamma_al: float | None = None,
+        gamma_ls: float | None = None,
+        energy: str = "paper",
+        resolution: str = "default",
+        initial_shape: str = "cap",
+        lambda_c: float | None = None,
+        h_min: float | None = None,
+        growth: float | None = None,
+        h_interface: float | None = None,
+        h_far: float | None = None,
+        **settings,
+    ) -> "CaseSpec":
+        """Validate the inputs; raises ValueError naming the offending parameter."""
+        sub = materials.get_substrate(substrate)
+        G = sub.G if G is None else G
+        materials.require_positive("G", G)
+        if K is not None:
+            materials.require_positive("K", K)
+        if energy not in ENERGY_VARIANTS:
+            raise ValueError(f"energy must be one of {ENERGY_VARIANTS}, got {energy!r}")
+        tensions = materials.case_tensions(sub, theta_s, gamma_as, gamma_al, gamma_ls)
+        geometry = Geometry.create(volume, rx, sub.H if H is None else H, L, initial_shape)
+        # The refinement length: the substrate's nominal λ_c (so that one mesh serves every
+        # G and ϑ_s of a geometry), unless given.
+        lam = sub.tensions.gamma_al / sub.G if lambda_c is None else lambda_c
+        res = Resolution.preset(
+            resolution, rx=rx, H=geometry.H, lambda_c=lam, h_min=h_min, growth=growth, h_interface=h_interface, h_far=h_far
+        )
+        return cls(sub.name, geometry, G, K, tensions, float(theta_s or 0.0), energy, res, settings)
+
+    def attributes(self) -> dict:
+        t = self.tensions
+        return {
+            "substrate": self.substrate,
+            "volume": self.geometry.volume,
+            "rx": self.geometry.rx,
+            "rz": self.geometry.rz,
+            "H": self.geometry.H,
+            "L": self.geometry.L,
+            "initial_shape": self.geometry.shape,
+            "G": self.G,
+            "theta_s": self.theta_s,
+            "gamma_as": t.gamma_as,
+            "gamma_al": t.gamma_al,
+            "gamma_ls": t.gamma_ls,
+            "young_angle": t.young_angle,
+            "energy_variant": self.energy,
+            "resolution": self.resolution.name,
+            **{f"mesh_{k}": v for k, v in asdict(self.resolution).items() if k != "name"},
+        }
+
+
+def run_case(spec: CaseSpec, comm=None, msh=None, fields_dir=None, quiet: bool = False):
+    """Relax one case; returns (Dataset, model, RelaxationResult)."""
+    import dolfinx_solver  # noqa: F401  (must precede dolfinx / petsc4py)
+    import dolfinx
+    from mpi4py import MPI
+
+    from softdrop import __version__
+    from softdrop.mesh import create_mesh
+    from softdrop.model import DropletModel, Parameters
+    from softdrop.observables import observables
+    from softdrop.output import relaxation_dataset
+    from softdrop.relax import Relaxation, Settings
+
+    comm = MPI.COMM_WORLD if comm is None else comm
+    t0 = time.perf_counter()
+    mesh_data = create_mesh(comm, spec.geometry, spec.resolution, msh=msh)
+    params = Parameters.create(spec.G, spec.tensions, K=spec.K, energy=spec.energy)
+    model = DropletModel(mesh_data, spec.geometry, params)
+    model.set_initial_guess()
+    relaxation = Relaxation(model, Settings(quiet=quiet, **spec.settings))
+    result = relaxation.run()
+    values, curves = observables(model)
+    values.update(
+        converged=float(result.converged),
+        n_steps=result.n_steps,
+        n_rejected=result.n_rejected,
+        n_newton=result.n_newton,
+        wall_time=result.wall_time,
+        n_dofs=model.V.dofmap.index_map.size_global * model.V.dofmap.index_map_bs,
+    )
+    attrs = {
+        "title": "stationary droplet on a soft substrate (softdrop relax)",
+        **spec.attributes(),
+        "K": params.K,
+        "status": result.status,
+        "mesh_file": str(msh) if msh is not None else "none",
+        "mpi_ranks": comm.size,
+        "setup_time": time.perf_counter() - t0 - result.wall_time,
+        "softdrop_version": __version__,
+        "dolfinx_version": dolfinx.__version__,
+    }
+    ds = relaxation_dataset(values, curves, result.history, attrs)
+    if fields_dir is not None:
+        write_fields(model, fields_dir)
+    return ds, model, result
+
+
+def write_fields(model, directory):
+    """Displacement (P2) and stretch (DG1) for ParaView, as VTX (ADIOS2 .bp) folders."""
+    from pathlib import Path
+
+    from dolfinx.io import VTXWriter
+
+    from softdrop.observables import StretchField
+
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    with VTXWriter(model.mesh.comm, directory / "displacement.bp", [model.u], engine="BP4") as w:
+        w.write(0.0)
+    with VTXWriter(model.mesh.comm, directory / "stretch.bp", [StretchField(model).function()], engine="BP4") as w:
+        w.write(0.0)

@@ -1,0 +1,338 @@
+"""Reference domain and mesh of one droplet (gmsh → DOLFINx).
+
+The axisymmetric reference domain Ω⁰ of the paper (Fig. 1) in the (r, z) half plane:
+
+* substrate Ω⁰_s = [0, L] × [0, H], bonded to the rigid wafer at z = 0;
+* liquid Ω⁰_ℓ = half ellipse r²/r_x² + (z − H)²/r_z² ≤ 1, z ≥ H, with r_z = r_z(V) (the paper's
+  ``ellipse``), or the spherical cap of the same base radius r_x and volume V (``cap``);
+* interfaces Γ_ls (liquid–substrate, interior facets), Γ_as (air–substrate), Γ_al (air–liquid),
+  the wafer (bottom), the symmetry axis r = 0 and the outer wall r = L.
+
+The mesh is graded towards the contact point (r_x, H) where the elastocapillary ridge is
+singular: element size h(d) = min(h_far, h_min + g·d_tip, h_interface + g·d_interface),
+with d_tip the distance to the contact point and d_interface the distance to Γ_ls ∪ Γ_al.
+
+Resolution presets are *relative* to the problem's own length scales, so that one preset
+serves droplets from nanometres to micrometres and nondimensional benchmarks alike:
+h_min scales with ℓ_tip = min(λ_c, r_x) (λ_c = γ_al/G the elastocapillary length),
+h_interface with the droplet size r_x and h_far with the substrate thickness H.
+Lengths in µm (or any consistent unit).
+
+Why a ``cap`` reference liquid gives the paper's stationary state: the liquid has no shear
+energy, so its reference shape enters the free energy only through det F relative to it.
+Any reference liquid with the same base disk r ≤ r_x (the pinned Γ⁰_ls, same material points
+of the substrate) and the same volume V reaches the same deformed configurations with the same
+energy; the stationary state, for a given (V, r_x), is therefore the same (tested in
+``tests/test_relax.py``), while the relaxation from the rigid equilibrium cap is an order of
+magnitude cheaper than from the half ellipse.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from softdrop.geometry import cap_height, ellipsoid_rz
+from softdrop.materials import require_positive
+
+# Physical group tags: cells ...
+SUBSTRATE, LIQUID = 1, 2
+# ... and facets.
+GAMMA_LS, GAMMA_AS, GAMMA_AL, WAFER, AXIS, WALL = 11, 12, 13, 14, 15, 16
+FACET_NAMES = {
+    GAMMA_LS: "liquid_substrate",
+    GAMMA_AS: "air_substrate",
+    GAMMA_AL: "air_liquid",
+    WAFER: "wafer",
+    AXIS: "axis",
+    WALL: "outer_wall",
+}
+
+#: Preset factors: h_min = tip·ℓ_tip, growth = dimensionless size gradient,
+#: h_interface = interface·r_x, h_far = far·H.  The `default` preset reproduces, for the
+#: reference case (SG186, r_x = 1 µm, H = 7 µm, λ_c = 84 nm), the resolution that was
+#: measured to converge energy, angle, elevation and indentation to < 0.1 nm / 0.02°:
+#: h_min ≈ 2.5 nm, growth 0.12, 12 nm on Γ_ls/Γ_al, 0.42 µm far field.
+PRESETS: dict[str, dict[str, float]] = {
+    "coarse": {"tip": 0.25, "growth": 0.35, "interface": 0.06, "far": 0.25},
+    "default": {"tip": 0.03, "growth": 0.12, "interface": 0.012, "far": 0.06},
+    "fine": {"tip": 0.015, "growth": 0.08, "interface": 0.006, "far": 0.04},
+}
+
+#: The outer radius of the domain in units of H when not given.
+DEFAULT_L_OVER_H = 3.0
+
+#: Shapes of the reference liquid domain.
+LIQUID_SHAPES = ("cap", "ellipse")
+
+
+@dataclass(frozen=True)
+class Resolution:
+    """Mesh sizes (lengths in µm).
+
+    Attributes:
+        h_min: element size at the contact point.
+        growth: increase of the element size per unit distance (dimensionless).
+        h_interface: element size along Γ_ls and Γ_al away from the contact point.
+        h_far: largest element size, far from the droplet.
+        name: preset the sizes came from (``custom`` once overridden).
+    """
+
+    h_min: float
+    growth: float
+    h_interface: float
+    h_far: float
+    name: str = "custom"
+
+    def __post_init__(self):
+        for key in ("h_min", "growth", "h_interface", "h_far"):
+            require_positive(key, getattr(self, key))
+        if not self.h_min <= self.h_interface <= self.h_far:
+            raise ValueError(
+                f"mesh sizes must satisfy h_min <= h_interface <= h_far, got "
+                f"h_min={self.h_min:g}, h_interface={self.h_interface:g}, h_far={self.h_far:g}"
+            )
+
+    @classmethod
+    def preset(
+        cls, name: str, *, rx: float, H: float, lambda_c: float, **overrides: float | None
+    ) -> "Resolution":
+        """Sizes of preset ``name`` for a droplet of base radius ``rx`` on a substrate of
+        thickness ``H`` with elastocapillary length ``lambda_c``; ``overrides`` (h_min,
+        growth, h_interface, h_far) replace single values when not None."""
+        if name not in PRESETS:
+            raise ValueError(f"resolution must be one of {sorted(PRESETS)}, got {name!r}")
+        for key, value in (("rx", rx), ("H", H), ("lambda_c", lambda_c)):
+            require_positive(key, value)
+        f = PRESETS[name]
+        sizes = {
+            "h_min": f["tip"] * min(lambda_c, rx),
+            "growth": f["growth"],
+            "h_interface": f["interface"] * rx,
+            "h_far": f["far"] * H,
+        }
+        # Small droplets: the interface size must not fall below the tip size.
+        sizes["h_interface"] = max(sizes["h_interface"], sizes["h_min"])
+        sizes["h_far"] = max(sizes["h_far"], sizes["h_interface"])
+        given = {k: v for k, v in overrides.items() if v is not None}
+        sizes.update(given)
+        return cls(**sizes, name=name if not given else "custom")
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """The reference domain: droplet volume V (µm³), base radius r_x, substrate thickness
+    H, outer radius L (µm) and the shape of the reference liquid (``cap`` or ``ellipse``)."""
+
+    volume: float
+    rx: float
+    H: float
+    L: float
+    shape: str = "cap"
+
+    def __post_init__(self):
+        for key in ("volume", "rx", "H", "L"):
+            require_positive(key, getattr(self, key))
+        if self.L <= self.rx:
+            raise ValueError(f"L (outer radius, {self.L:g}) must exceed rx ({self.rx:g})")
+        if self.shape not in LIQUID_SHAPES:
+            raise ValueError(f"initial shape must be one of {LIQUID_SHAPES}, got {self.shape!r}")
+
+    @property
+    def rz(self) -> float:
+        """Height r_z(V) of the paper's half-ellipse reference droplet."""
+        return ellipsoid_rz(self.volume, self.rx)
+
+    @property
+    def height(self) -> float:
+        """Apex height of the reference liquid above the substrate."""
+        return self.rz if self.shape == "ellipse" else cap_height(self.volume, self.rx)
+
+    @property
+    def contact_point(self) -> tuple[float, float]:
+        return (self.rx, self.H)
+
+    @classmethod
+    def create(
+        cls, volume: float, rx: float, H: float, L: float | None = None, shape: str = "cap"
+    ) -> "Geometry":
+        return cls(volume, rx, H, DEFAULT_L_OVER_H * H if L is None else L, shape)
+
+
+def build_gmsh_model(geometry: Geometry, resolution: Resolution, model_name: str = "droplet"):
+    """Create the meshed gmsh model (gmsh must be initialised by the caller)."""
+    import gmsh
+
+    g = geometry
+    gmsh.model.add(model_name)
+    geo = gmsh.model.geo
+    p_origin = geo.addPoint(0, 0, 0)
+    p_wafer_end = geo.addPoint(g.L, 0, 0)
+    p_wall_top = geo.addPoint(g.L, g.H, 0)
+    p_contact = geo.addPoint(g.rx, g.H, 0)
+    p_centre = geo.addPoint(0, g.H, 0)
+    p_apex = geo.addPoint(0, g.H + g.height, 0)
+
+    wafer = geo.addLine(p_origin, p_wafer_end)
+    wall = geo.addLine(p_wafer_end, p_wall_top)
+    gamma_as = geo.addLine(p_wall_top, p_contact)
+    gamma_ls = geo.addLine(p_contact, p_centre)
+    axis_s = geo.addLine(p_centre, p_origin)
+    if g.shape == "ellipse":
+        major = p_contact if g.rx >= g.rz else p_apex
+        gamma_al = geo.addEllipseArc(p_contact, p_centre, major, p_apex)
+    else:
+        h = g.height
+        p_sphere_centre = geo.addPoint(0, g.H + h - (g.rx**2 + h**2) / (2 * h), 0)
+        gamma_al = geo.addCircleArc(p_contact, p_sphere_centre, p_apex)
+    axis_l = geo.addLine(p_apex, p_centre)
+
+    substrate = geo.addPlaneSurface([geo.addCurveLoop([wafer, wall, gamma_as, gamma_ls, axis_s])])
+    liquid = geo.addPlaneSurface([geo.addCurveLoop([gamma_al, axis_l, -gamma_ls])])
+    geo.synchronize()
+
+    for dim, tag, entities, name in (
+        (2, SUBSTRATE, [substrate], "substrate"),
+        (2, LIQUID, [liquid], "liquid"),
+        (1, GAMMA_LS, [gamma_ls], FACET_NAMES[GAMMA_LS]),
+        (1, GAMMA_AS, [gamma_as], FACET_NAMES[GAMMA_AS]),
+        (1, GAMMA_AL, [gamma_al], FACET_NAMES[GAMMA_AL]),
+        (1, WAFER, [wafer], FACET_NAMES[WAFER]),
+        (1, AXIS, [axis_s, axis_l], FACET_NAMES[AXIS]),
+        (1, WALL, [wall], FACET_NAMES[WALL]),
+    ):
+        gmsh.model.addPhysicalGroup(dim, entities, tag, name=name)
+
+    # Size field, see the module docstring.
+    r = resolution
+    field = gmsh.model.mesh.field
+    d_tip = field.add("Distance")
+    field.setNumbers(d_tip, "PointsList", [p_contact])
+    d_interface = field.add("Distance")
+    field.setNumbers(d_interface, "CurvesList", [gamma_ls, gamma_al])
+    interface_length = g.rx + 0.5 * np.pi * max(g.rx, g.height) * 1.5
+    field.setNumber(d_interface, "Sampling", int(min(20000, 4 * interface_length / r.h_interface + 100)))
+    size = field.add("MathEval")
+    field.setString(
+        size,
+        "F",
+        f"min({r.h_far}, min({r.h_min} + {r.growth}*F{d_tip}, {r.h_interface} + {r.growth}*F{d_interface}))",
+    )
+    field.setAsBackgroundMesh(size)
+    gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
+    gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
+    gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
+    gmsh.option.setNumber("Mesh.Algorithm", 6)  # Frontal-Delaunay: smooth grading in 2D
+    gmsh.model.mesh.generate(2)
+    gmsh.model.mesh.optimize("Laplace2D")
+    return gmsh.model
+
+
+def write_msh(geometry: Geometry, resolution: Resolution, path: str | Path) -> Path:
+    """Mesh the reference domain and write it as a gmsh ``.msh`` file (atomically)."""
+    import gmsh
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    gmsh.initialize(interruptible=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        build_gmsh_model(geometry, resolution)
+        # Parameters for provenance (read back by `describe_msh`).
+        gmsh.model.setAttribute("softdrop", [f"{k}={v}" for k, v in _provenance(geometry, resolution).items()])
+        gmsh.write(str(tmp))
+    finally:
+        gmsh.finalize()
+    tmp.replace(path)
+    return path
+
+
+def _provenance(geometry: Geometry, resolution: Resolution) -> dict[str, object]:
+    return {**asdict(geometry), **{f"mesh_{k}": v for k, v in asdict(resolution).items()}}
+
+
+def describe_msh(path: str | Path) -> dict[str, str]:
+    """The provenance attributes stored by :func:`write_msh`."""
+    import gmsh
+
+    gmsh.initialize(interruptible=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.open(str(path))
+        values = gmsh.model.getAttribute("softdrop")
+    finally:
+        gmsh.finalize()
+    return dict(item.split("=", 1) for item in values)
+
+
+def create_mesh(comm, geometry: Geometry, resolution: Resolution | None = None, msh: str | Path | None = None):
+    """The DOLFINx mesh data (mesh, cell tags, facet tags) of the reference domain.
+
+    Either meshes in memory with ``resolution`` or reads the gmsh file ``msh``
+    (whose stored geometry must equal ``geometry``). The liquid nodes are then scaled
+    vertically so that the polygonal liquid volume equals V exactly
+    (:func:`correct_liquid_volume`).
+    """
+    import dolfinx_solver  # noqa: F401  (must precede dolfinx)
+    from dolfinx.io import gmsh as gmshio
+
+    if msh is not None:
+        stored = describe_msh(msh) if comm.rank == 0 else None
+        stored = comm.bcast(stored, root=0)
+        for key in ("volume", "rx", "H", "L", "shape"):
+            want = getattr(geometry, key)
+            if str(stored[key]) != str(want) and not (
+                key != "shape" and np.isclose(float(stored[key]), want, rtol=1e-12, atol=0)
+            ):
+                raise ValueError(
+                    f"mesh file {msh} was made for {key}={stored[key]}, but this case has {key}={want}"
+                )
+        data = gmshio.read_from_msh(str(msh), comm, rank=0, gdim=2)
+    else:
+        import gmsh
+
+        if resolution is None:
+            raise ValueError("create_mesh needs either a resolution or a mesh file")
+        if comm.rank == 0:
+            gmsh.initialize(interruptible=False)
+            gmsh.option.setNumber("General.Terminal", 0)
+            build_gmsh_model(geometry, resolution)
+        try:
+            data = gmshio.model_to_mesh(gmsh.model, comm, rank=0, gdim=2)
+        finally:
+            if comm.rank == 0:
+                gmsh.finalize()
+    correct_liquid_volume(data.mesh, data.cell_tags, geometry)
+    return data
+
+
+def liquid_volume(mesh, cell_tags) -> float:
+    """Axisymmetric volume 2π ∫ r dA of the (polygonal) liquid domain."""
+    import dolfinx_solver  # noqa: F401
+    import ufl
+    from dolfinx import fem
+    from mpi4py import MPI
+
+    dx = ufl.Measure("dx", domain=mesh, subdomain_data=cell_tags)
+    r = ufl.SpatialCoordinate(mesh)[0]
+    local = fem.assemble_scalar(fem.form(2 * np.pi * r * dx(LIQUID)))
+    return mesh.comm.allreduce(local, op=MPI.SUM)
+
+
+def correct_liquid_volume(mesh, cell_tags, geometry: Geometry) -> float:
+    """Scale z − H of the liquid nodes so that the meshed liquid volume equals V.
+
+    A straight-sided mesh of the half ellipse misses the circular segments between the
+    ellipse and its chords (a relative error O(h²/r_x²)). Scaling z − H by c multiplies
+    the area of every liquid triangle by c and leaves its centroid radius unchanged, so
+    the axisymmetric volume becomes exactly c·V_h = V. Nodes on Γ_ls (z = H) and in the
+    substrate (z ≤ H) do not move. Returns the applied factor c.
+    """
+    scale = geometry.volume / liquid_volume(mesh, cell_tags)
+    x = mesh.geometry.x
+    above = x[:, 1] > geometry.H + 1e-12 * geometry.H
+    x[above, 1] = geometry.H + (x[above, 1] - geometry.H) * scale
+    return scale

@@ -1,0 +1,170 @@
+"""Observables of a stationary state: interface curves, contact line, angles, stretch.
+
+All positions are deformed (Eulerian) coordinates in µm unless said otherwise. Heights of the
+contact line and of the indentation are measured against the *deformed far-field* substrate
+surface (Γ_as at r = L), never against z = H: the paper's literal energy compresses the whole
+substrate uniformly (see :mod:`softdrop.model`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import dolfinx_solver  # noqa: F401  (must precede dolfinx and petsc4py)
+import numpy as np
+from dolfinx import fem
+
+from softdrop.mesh import GAMMA_AL, GAMMA_AS, GAMMA_LS
+from softdrop.model import CELL_QUADRATURE_DEGREE, DropletModel, stretch_measure
+
+#: Γ_al nodes closer than this fraction of r_x to the contact line are left out of the arc
+#: fit: the stationary liquid–air interface has constant mean curvature (uniform Laplace
+#: pressure), so it is a spherical cap up to the contact line in the continuum; only the
+#: discretisation of the singular ridge perturbs the last elements.
+ARC_FIT_EXCLUSION = 0.1
+#: The paper's stretch threshold: regions where sqrt(tr(FᵀF)/3) > 1.1.
+STRETCH_THRESHOLD = 1.1
+
+
+@dataclass
+class Curve:
+    """An interface as ordered nodes: reference (R, Z) and deformed (r, z) coordinates."""
+
+    R: np.ndarray
+    Z: np.ndarray
+    r: np.ndarray
+    z: np.ndarray
+
+
+def interface_curves(model: DropletModel) -> dict[str, Curve]:
+    """Ordered P2 nodes (vertices and edge midpoints) of Γ_al, Γ_ls and Γ_as on every rank.
+
+    Γ_ls and Γ_as are ordered by reference radius (from the axis outwards, from the contact
+    line to the wall); Γ_al by the reference polar angle about (0, H), i.e. from the contact
+    line to the apex.
+    """
+    V, mesh = model.V, model.mesh
+    X = V.tabulate_dof_coordinates()[:, :2]
+    U = model.u.x.array.reshape(-1, 2)
+    n_owned = V.dofmap.index_map.size_local
+    rx, H = model.geometry.contact_point
+    curves = {}
+    for name, marker in (("al", GAMMA_AL), ("ls", GAMMA_LS), ("as", GAMMA_AS)):
+        nodes = fem.locate_dofs_topological(V, mesh.topology.dim - 1, model.facet_tags.find(marker))
+        nodes = nodes[nodes < n_owned]
+        local = np.hstack([X[nodes], X[nodes] + U[nodes]])
+        data = np.vstack(mesh.comm.allgather(local))
+        key = np.arctan2(data[:, 1] - H, data[:, 0]) if name == "al" else data[:, 0]
+        data = data[np.argsort(key, kind="stable")]
+        curves[name] = Curve(data[:, 0], data[:, 1], data[:, 2], data[:, 3])
+    return curves
+
+
+def fit_axisymmetric_arc(r: np.ndarray, z: np.ndarray) -> tuple[float, float, float]:
+    """Least-squares circle with its centre on the axis through the points (r, z).
+
+    Returns (z_c, R, rms) — centre height, radius and the RMS geometric distance of the
+    points from the circle. Algebraic fit r² + z² = 2 z z_c + (R² − z_c²), refined by
+    Gauss–Newton on the geometric distance.
+    """
+    A = np.column_stack([2 * z, np.ones_like(z)])
+    (zc, c), *_ = np.linalg.lstsq(A, r**2 + z**2, rcond=None)
+    R = math.sqrt(max(c + zc**2, 0.0))
+    for _ in range(20):
+        d = np.hypot(r, z - zc)
+        res = d - R
+        Jac = np.column_stack([-(z - zc) / d, -np.ones_like(d)])
+        step, *_ = np.linalg.lstsq(Jac, -res, rcond=None)
+        zc, R = zc + step[0], R + step[1]
+        if np.max(np.abs(step)) < 1e-15 * R:
+            break
+    rms = float(np.sqrt(np.mean((np.hypot(r, z - zc) - R) ** 2)))
+    return float(zc), float(R), rms
+
+
+def solid_opening_angle(tip, as_neighbour, ls_neighbour) -> float:
+    """Interior angle of the solid at the contact line (degrees), between the chords from the
+    tip to its neighbouring nodes on Γ_as and on Γ_ls, measured through the solid (below).
+    180° for a flat substrate, → 0 for the cusp of the hybrid construction."""
+    a = np.subtract(as_neighbour, tip)
+    b = np.subtract(ls_neighbour, tip)
+    ccw = math.atan2(a[0] * b[1] - a[1] * b[0], a @ b) % (2 * math.pi)  # from a to b, counter-clockwise
+    return math.degrees(2 * math.pi - ccw)
+
+
+class StretchField:
+    """The paper's local stretch sqrt(tr(FᵀF)/3) at the cell quadrature points."""
+
+    def __init__(self, model: DropletModel):
+        import basix
+        import ufl
+
+        points, _ = basix.make_quadrature(basix.CellType.triangle, CELL_QUADRATURE_DEGREE)
+        x = ufl.SpatialCoordinate(model.mesh)
+        self.model = model
+        self._stretch = fem.Expression(stretch_measure(model.F), points)
+        self._position = fem.Expression(x + model.u, points)
+
+    def evaluate(self) -> tuple[np.ndarray, np.ndarray]:
+        """(stretch values, deformed positions) at all owned quadrature points, gathered."""
+        mesh = self.model.mesh
+        cells = np.arange(mesh.topology.index_map(mesh.topology.dim).size_local, dtype=np.int32)
+        s = self._stretch.eval(mesh, cells).reshape(-1)
+        p = self._position.eval(mesh, cells).reshape(-1, 2)
+        return np.concatenate(mesh.comm.allgather(s)), np.vstack(mesh.comm.allgather(p))
+
+    def radius_above(self, centre, threshold: float = STRETCH_THRESHOLD) -> float:
+        """Largest deformed distance from ``centre`` of a point where the stretch exceeds
+        ``threshold`` (µm; 0 when nowhere)."""
+        s, p = self.evaluate()
+        hot = s > threshold
+        if not hot.any():
+            return 0.0
+        return float(np.max(np.hypot(*(p[hot] - np.asarray(centre)).T)))
+
+    def function(self):
+        """The stretch interpolated into DG1 (for ParaView output)."""
+        Q = fem.functionspace(self.model.mesh, ("DG", 1))
+        q = fem.Function(Q, name="stretch")
+        q.interpolate(fem.Expression(stretch_measure(self.model.F), Q.element.interpolation_points))
+        return q
+
+
+def observables(model: DropletModel) -> tuple[dict[str, float], dict[str, Curve]]:
+    """Scalar observables of the current state and the interface curves.
+
+    Scalars (µm, degree, fJ): tpcl_r, tpcl_z, far_field_z, tpcl_elevation (TPCL above the
+    far-field surface), indentation (far-field surface minus the deformed Γ_ls on the axis;
+    positive for a depression), contact_angle (apparent, from the arc fit), arc_radius,
+    arc_fit_rms, solid_angle, volume_error (relative), stretch_radius, energy and its parts.
+    """
+    curves = interface_curves(model)
+    al, ls, as_ = curves["al"], curves["ls"], curves["as"]
+    rx = model.geometry.rx
+    tip = np.array([as_.r[0], as_.z[0]])
+    assert np.isclose(as_.R[0], rx) and np.isclose(ls.R[-1], rx) and np.isclose(al.R[0], rx)
+    far_z = float(as_.z[-1])
+    keep = np.hypot(al.r - tip[0], al.z - tip[1]) > ARC_FIT_EXCLUSION * rx
+    zc, R, rms = fit_axisymmetric_arc(al.r[keep], al.z[keep])
+    cos_theta = np.clip((tip[1] - zc) / R, -1.0, 1.0)
+    parts = model.energy_parts()
+    V = model.liquid_volume()
+    values = {
+        "tpcl_r": float(tip[0]),
+        "tpcl_z": float(tip[1]),
+        "far_field_z": far_z,
+        "tpcl_elevation": float(tip[1] - far_z),
+        "indentation": float(far_z - ls.z[0]),
+        "contact_angle": math.degrees(math.acos(cos_theta)),
+        "arc_radius": R,
+        "arc_centre_z": zc,
+        "arc_fit_rms": rms,
+        "solid_angle": solid_opening_angle(tip, (as_.r[1], as_.z[1]), (ls.r[-2], ls.z[-2])),
+        "volume_error": (V - model.geometry.volume) / model.geometry.volume,
+        "stretch_radius": StretchField(model).radius_above(tip),
+        "energy": float(sum(parts.values())),
+        **{f"energy_{k}": float(v) for k, v in parts.items()},
+    }
+    return values, curves
+

@@ -1,0 +1,88 @@
+"""netCDF output of one relaxation (xarray), written atomically.
+
+The file appears only when the run finished: it is written to a hidden temporary name in the
+same directory and renamed, so a job killed mid-write leaves no half-written output.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+#: name -> (units, long_name) of the scalar variables.
+SCALARS: dict[str, tuple[str, str]] = {
+    "energy": ("fJ", "free energy of the stationary state (full 2π)"),
+    "energy_elastic": ("fJ", "neo-Hookean elastic energy of the substrate"),
+    "energy_volumetric": ("fJ", "volumetric energy K/2 (J - 1)^2 of substrate and liquid"),
+    "energy_as": ("fJ", "air-substrate interface energy"),
+    "energy_al": ("fJ", "air-liquid interface energy"),
+    "energy_ls": ("fJ", "liquid-substrate interface energy"),
+    "tpcl_r": ("µm", "radius of the three-phase contact line"),
+    "tpcl_z": ("µm", "height of the three-phase contact line"),
+    "far_field_z": ("µm", "height of the deformed substrate surface at the outer wall"),
+    "tpcl_elevation": ("µm", "contact-line height above the far-field substrate surface"),
+    "indentation": ("µm", "depression of the liquid-substrate interface on the axis below the far-field surface"),
+    "contact_angle": ("degree", "apparent contact angle of the circular arc fitted to the air-liquid interface"),
+    "arc_radius": ("µm", "radius of the fitted air-liquid arc"),
+    "arc_centre_z": ("µm", "height of the centre of the fitted air-liquid arc"),
+    "arc_fit_rms": ("µm", "RMS distance of the air-liquid nodes from the fitted arc"),
+    "solid_angle": ("degree", "solid opening angle at the contact line (between the adjacent Γ_as and Γ_ls chords)"),
+    "volume_error": ("1", "relative error of the deformed droplet volume"),
+    "stretch_radius": ("µm", "largest distance from the contact line where sqrt(tr(F^T F)/3) > 1.1"),
+    "converged": ("1", "1 if a stationary state was reached"),
+    "n_steps": ("1", "accepted pseudo-time steps"),
+    "n_rejected": ("1", "rejected pseudo-time steps"),
+    "n_newton": ("1", "Newton iterations (linear solves) in total"),
+    "wall_time": ("s", "wall time of the relaxation"),
+    "n_dofs": ("1", "displacement degrees of freedom"),
+}
+
+CURVES = {"al": "air-liquid interface", "ls": "liquid-substrate interface", "as": "air-substrate interface"}
+
+
+def relaxation_dataset(values: dict, curves: dict, history, attrs: dict) -> xr.Dataset:
+    """The Dataset of one relaxation: scalars, interface curves and the step history."""
+    data = {}
+    for name, (units, long_name) in SCALARS.items():
+        data[name] = xr.Variable((), np.float64(values[name]), {"units": units, "long_name": long_name})
+    for key, description in CURVES.items():
+        c = curves[key]
+        dim = f"{key}_node"
+        for coord, arr, units in (("r", c.r, "µm"), ("z", c.z, "µm"), ("R", c.R, "µm"), ("Z", c.Z, "µm")):
+            where = "deformed" if coord in "rz" else "reference"
+            axis = "radial" if coord in "rR" else "vertical"
+            data[f"{key}_{coord if coord in 'rz' else coord + '0'}"] = xr.Variable(
+                (dim,), np.asarray(arr, float), {"units": units, "long_name": f"{where} {axis} coordinate of the {description} nodes"}
+            )
+    accepted = [h for h in history if h.accepted]
+    data["history_energy"] = xr.Variable(("step",), [h.energy for h in accepted], {"units": "fJ", "long_name": "free energy after each accepted step"})
+    data["history_tau"] = xr.Variable(("step",), [h.tau for h in accepted], {"units": "1", "long_name": "pseudo-time step in capillary times mu0 r_x / gamma_al"})
+    data["history_newton"] = xr.Variable(("step",), [h.newton for h in accepted], {"units": "1", "long_name": "Newton iterations of each accepted step"})
+    ds = xr.Dataset(data, attrs={k: _attr(v) for k, v in attrs.items()})
+    ds["step"] = xr.Variable(("step",), [h.step for h in accepted], {"units": "1", "long_name": "pseudo-time step index"})
+    ds.attrs.setdefault("Conventions", "CF-1.10")
+    return ds
+
+
+def _attr(value):
+    if isinstance(value, bool):
+        return int(value)
+    if value is None:
+        return "none"
+    return value if isinstance(value, (int, float, str, np.number)) else str(value)
+
+
+def write_atomically(ds: xr.Dataset, path: str | os.PathLike) -> Path:
+    """Write ``ds`` to ``path`` via a temporary file in the same directory and a rename."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        ds.to_netcdf(tmp, engine="netcdf4")
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return path

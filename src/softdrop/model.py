@@ -34,7 +34,7 @@ falling by ~1e-3 fJ per 20 steps on the coarse mesh, accelerating). With the glo
 integrated exactly (degree 4 is exact for det F · r of a P2 map on straight triangles), the
 interior liquid nodes carry no energy at all and follow the interfaces through the
 dissipation — and, against element collapse at the contact line, a mesh-quality term
-ε K/2 (J − J̄)² in the liquid, with J̄ = V/V⁰ of the previous step. It vanishes for every
+k_m/2 (J − J̄)² in the liquid, with J̄ = V/V⁰ of the previous step. It vanishes for every
 uniform-pressure state, i.e. at every stationary state of the paper's energy, so it steers
 the interior nodes without changing what the flow converges to. The global term's Hessian
 has the dense rank-one part (K/V⁰) g gᵀ, g = ∂V/∂u, which
@@ -75,8 +75,11 @@ K_OVER_G = 1000.0
 #: one degree: FFCx 0.11 assembles a wrong Jacobian matrix when one form mixes cell
 #: integrals of different degrees with the polynomial volumetric term.
 CELL_QUADRATURE_DEGREE = 2
-#: ε of the liquid's mesh-quality term ε K/2 (J − J̄)² (see the module docstring).
-LIQUID_MESH_STIFFNESS = 1e-2
+#: k_m of the liquid's mesh-quality term k_m/2 (J − J̄)² (see the module docstring), in units
+#: of the capillary pressure γ_al/r_x. It must not scale with K: tied to K = 1000 G it makes
+#: the rigid-substrate limit (G = 1e6 kPa) so stiff that the liquid no longer relaxes from
+#: the half ellipse to the cap (stuck at 40° instead of 53°).
+LIQUID_MESH_MODULUS = 10.0
 #: The deformed liquid volume ∫ det F 2πr dx: det F · r is a polynomial of degree 4 for a P2
 #: map on straight triangles, integrated exactly by a degree-4 rule. Kept in forms of its own
 #: (the FFCx mixed-degree issue above).
@@ -195,7 +198,7 @@ class DropletModel:
             W_el = G / 2 * (I1 - 3 - 2 * ufl.ln(J))
         W_vol = K / 2 * (J - 1) ** 2
         self.mean_dilatation = fem.Constant(mesh, 1.0)  # J̄ = V/V⁰ of the previous step
-        W_mesh = LIQUID_MESH_STIFFNESS * K / 2 * (J - self.mean_dilatation) ** 2
+        W_mesh = LIQUID_MESH_MODULUS * gam.gamma_al / geometry.rx / 2 * (J - self.mean_dilatation) ** 2
 
         # Γ_ls is an interior facet. u is continuous across it and cof(F) N = (F t) × (F e_θ)
         # involves only derivatives along the interface, so both sides give the same value.

@@ -196,9 +196,9 @@ class Relaxation:
         s = self.settings
         model = self.model
         x = model.u.x.petsc_vec
-        tol = s.energy_tol * self.energy_scale
         res = self.result
         phi = self._objective()
+        tol = self._energy_tolerance(phi)
         if not math.isfinite(phi):
             raise NewtonFailure("non-finite energy at the initial guess")
         tau = float(model.tau.value)
@@ -249,6 +249,11 @@ class Relaxation:
             if -slope / 2 <= tol and alpha == 1.0:
                 return it
         raise NewtonFailure(f"no convergence in {s.newton_max_iterations} Newton iterations")
+
+    def _energy_tolerance(self, energy: float) -> float:
+        """``energy_tol``·E₀, but never below the round-off of an energy of size |energy|
+        (the literal energy's uniform pre-compression of a stiff substrate alone is ~G²/K·|Ω_s|)."""
+        return self.settings.energy_tol * self.energy_scale + 1e-13 * abs(energy)
 
     def min_jacobian(self) -> float:
         """Smallest det F over the cell quadrature points (≤ 0: a folded element)."""
@@ -320,7 +325,7 @@ class Relaxation:
             previous = current
             have_previous = True
             tau_last = tau
-            quiet_steps = quiet_steps + 1 if tau >= s.tau_stationary and abs(dE) <= s.energy_tol * self.energy_scale else 0
+            quiet_steps = quiet_steps + 1 if tau >= s.tau_stationary and abs(dE) <= self._energy_tolerance(energy) else 0
             if quiet_steps >= 2:
                 res.converged, res.status = True, "converged"
                 break

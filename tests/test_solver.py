@@ -1,0 +1,143 @@
+"""Physics checks of the relaxation solver on coarse meshes (seconds each)."""
+
+from __future__ import annotations
+
+import dolfinx_solver  # noqa: F401  (must precede dolfinx and petsc4py)
+import numpy as np
+import pytest
+from dolfinx.fem import petsc as fem_petsc
+from mpi4py import MPI
+
+from softdrop.case import CaseSpec, run_case
+from softdrop.geometry import cap_angle
+from softdrop.mesh import Geometry, Resolution, create_mesh, liquid_volume
+from softdrop.model import DropletModel, Parameters
+
+
+@pytest.fixture(scope="module")
+def soft_reference():
+    """The reference droplet (SG186, V = 0.85 µm³, r_x = 1 µm) on the coarse mesh."""
+    return run_case(CaseSpec.create("SG186", 0.85, 1.0, resolution="coarse"), quiet=True)
+
+
+def test_rigid_substrate_gives_spherical_cap_at_analytic_angle():
+    """G → ∞ (1e6 kPa): starting from the paper's half ellipse, the stationary Γ_al is the
+    spherical cap of volume V on the pinned base radius r_x."""
+    V, rx = 0.85, 1.0
+    spec = CaseSpec.create("SG186", V, rx, G=1e6, resolution="coarse", initial_shape="ellipse")
+    ds, _, result = run_case(spec, quiet=True)
+    assert result.converged
+    assert float(ds.arc_fit_rms) / float(ds.arc_radius) < 1e-5
+    assert float(ds.contact_angle) == pytest.approx(cap_angle(V, rx), abs=0.05)
+    # Deformations of order γ_al/(2G) ≈ 1e-5 µm only.
+    assert abs(float(ds.tpcl_elevation)) < 5e-5 and abs(float(ds.indentation)) < 5e-5
+
+
+def test_energy_descends_and_volume_is_conserved(soft_reference):
+    ds, _, result = soft_reference
+    assert result.converged
+    energy = ds.history_energy.values
+    assert np.all(np.diff(energy) <= 1e-9 * np.abs(energy[:-1]))  # round-off of the full energy
+    assert abs(float(ds.volume_error)) <= 1e-3
+
+
+def test_soft_substrate_ridge_and_indentation(soft_reference):
+    """The contact line is pulled up and the liquid pushes the substrate down, both of the
+    small-deformation order γ_al sin θ / (2G) (≈ 34 nm here)."""
+    ds, model, _ = soft_reference
+    t = model.params.tensions
+    scale = t.gamma_al * np.sin(np.radians(t.young_angle)) / (2 * model.params.G)
+    for name in ("tpcl_elevation", "indentation"):
+        assert 0.3 < float(ds[name]) / scale < 3, name
+    # Pinned contact line: the apparent angle is below the rigid cap angle for this r_x.
+    assert float(ds.contact_angle) < cap_angle(0.85, 1.0)
+    # The hybrid construction (ϑ_s = 0) sharpens the ridge well below a flat 180°.
+    assert float(ds.solid_angle) < 150
+
+
+def test_cap_and_ellipse_reference_shapes_reach_the_same_state(soft_reference):
+    """The liquid's reference shape enters only through det F, so both start shapes with the
+    same (V, r_x) must relax to the same stationary state."""
+    cap, _, _ = soft_reference
+    ellipse, _, result = run_case(CaseSpec.create("SG186", 0.85, 1.0, resolution="coarse", initial_shape="ellipse"), quiet=True)
+    assert result.converged
+    assert float(ellipse.tpcl_elevation) == pytest.approx(float(cap.tpcl_elevation), abs=5e-4)
+    assert float(ellipse.indentation) == pytest.approx(float(cap.indentation), abs=5e-4)
+    assert float(ellipse.contact_angle) == pytest.approx(float(cap.contact_angle), abs=0.1)
+    # Energies differ only by the reference-area constants' discretisation.
+    assert float(ellipse.energy) == pytest.approx(float(cap.energy), abs=2e-2)
+
+
+def test_paper_energy_precompresses_stress_free_does_not():
+    """W = G/2 tr(FᵀF − I) is not stress free: the far-field substrate contracts by
+    H G/(K + G); the stress-free energy leaves it at z = H. Shapes relative to the far field
+    agree to a fraction of a nanometre."""
+    paper, model, _ = run_case(CaseSpec.create("SG186", 0.85, 1.0, resolution="coarse"), quiet=True)
+    free, _, _ = run_case(CaseSpec.create("SG186", 0.85, 1.0, resolution="coarse", energy="stress-free"), quiet=True)
+    G, K, H = model.params.G, model.params.K, model.geometry.H
+    assert float(paper.far_field_z) == pytest.approx(H * K / (K + G), abs=2e-4)
+    assert float(free.far_field_z) == pytest.approx(H, abs=2e-4)
+    assert float(free.indentation) == pytest.approx(float(paper.indentation), abs=1.5e-3)
+    assert float(free.tpcl_elevation) == pytest.approx(float(paper.tpcl_elevation), abs=1.5e-3)
+
+
+@pytest.mark.parametrize("energy", ["paper", "stress-free"])
+def test_jacobian_matches_finite_difference_of_residual(energy):
+    """The assembled Newton operator (sparse forms + rank-one volume term) is the derivative of
+    the assembled residual, for the forms actually used."""
+    from softdrop.relax import Relaxation, Settings
+
+    spec = CaseSpec.create("SG186", 0.85, 1.0, resolution="coarse")
+    md = create_mesh(MPI.COMM_WORLD, spec.geometry, spec.resolution)
+    model = DropletModel(md, spec.geometry, Parameters.create(spec.G, spec.tensions, energy=energy))
+    relaxation = Relaxation(model, Settings(quiet=True))
+    rng = np.random.default_rng(1)
+    x = model.u.x.petsc_vec
+    x.setArray(2e-3 * rng.standard_normal(x.getLocalSize()))
+    fem_petsc.set_bc(x, model.bcs)
+    model.u.x.scatter_forward()
+    model.tau.value = 0.3
+    model.mean_dilatation.value = 0.999
+    b0 = relaxation._assemble_residual().copy()
+    relaxation._assemble_jacobian()
+    d = x.duplicate()
+    d.setArray(rng.standard_normal(d.getLocalSize()))
+    fem_petsc.set_bc(d, model.bcs)
+    Ad = relaxation.A.createVecLeft()
+    relaxation.A.mult(d, Ad)
+    g = relaxation.g_volume
+    Ad.axpy(model.params.K / model.reference_volume * g.dot(d), g)
+    eps = 1e-6
+    residuals = []
+    for sign in (1, -1):
+        x.axpy(sign * eps, d)
+        model.u.x.scatter_forward()
+        residuals.append(relaxation._assemble_residual().copy())
+        x.axpy(-sign * eps, d)
+        model.u.x.scatter_forward()
+    fd = residuals[0] - residuals[1]
+    fd.scale(1 / (2 * eps))
+    assert (fd - Ad).norm() / Ad.norm() <= 1e-6
+    # and the residual is the derivative of the objective
+    phi = []
+    for sign in (1, -1):
+        x.axpy(sign * eps, d)
+        model.u.x.scatter_forward()
+        phi.append(model.incremental_value())
+        x.axpy(-sign * eps, d)
+        model.u.x.scatter_forward()
+    assert (phi[0] - phi[1]) / (2 * eps) == pytest.approx(b0.dot(d), rel=1e-6)
+
+
+def test_meshed_liquid_volume_equals_V_and_presets_scale():
+    geometry = Geometry.create(0.85, 1.0, 7.0, shape="ellipse")
+    res = Resolution.preset("coarse", rx=1.0, H=7.0, lambda_c=0.084)
+    md = create_mesh(MPI.COMM_WORLD, geometry, res)
+    assert liquid_volume(md.mesh, md.cell_tags) == pytest.approx(0.85, rel=1e-12)
+    # Presets are relative to the problem's length scales: scaling every length by s scales
+    # every size by s.
+    s = 1e-3
+    small = Resolution.preset("default", rx=s * 1.0, H=s * 7.0, lambda_c=s * 0.084)
+    big = Resolution.preset("default", rx=1.0, H=7.0, lambda_c=0.084)
+    assert small.h_min == pytest.approx(s * big.h_min) and small.h_far == pytest.approx(s * big.h_far)
+    assert small.growth == big.growth

@@ -36,13 +36,7 @@ def build_parser(available: dict[str, object]) -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    available = {}
-    for name, (modname, _) in COMMANDS.items():
-        try:
-            available[name] = importlib.import_module(modname)
-        except ModuleNotFoundError as err:  # a command whose module does not exist yet
-            if err.name != modname:
-                raise
+    available = {name: importlib.import_module(modname) for name, (modname, _) in COMMANDS.items()}
     args = build_parser(available).parse_args(argv)
     return int(args._module.run(args) or 0)
 

@@ -69,7 +69,11 @@ def run(args: argparse.Namespace) -> int:
     from softdrop.case import run_case
     from softdrop.output import write_atomically
 
-    ds, model, result = run_case(spec, msh=args.mesh, fields_dir=args.fields, quiet=args.quiet)
+    try:
+        ds, model, result = run_case(spec, msh=args.mesh, fields_dir=args.fields, quiet=args.quiet)
+    except ValueError as err:  # e.g. a mesh file made for another geometry
+        print(f"softdrop relax: error: {err}", file=sys.stderr)
+        return 2
     if model.mesh.comm.rank == 0:
         path = write_atomically(ds, args.out)
         v = ds

@@ -136,7 +136,7 @@ def observables(model: DropletModel) -> tuple[dict[str, float], dict[str, Curve]
 
     Scalars (µm, degree, fJ): tpcl_r, tpcl_z, far_field_z, tpcl_elevation (TPCL above the
     far-field surface), indentation (far-field surface minus the deformed Γ_ls on the axis;
-    positive for a depression), contact_angle (apparent, from the arc fit), arc_radius,
+    positive for a depression), contact_angle (apparent: where the arc fitted to Γ_al meets the far-field plane), arc_radius,
     arc_fit_rms, solid_angle, volume_error (relative), stretch_radius, energy and its parts.
     """
     curves = interface_curves(model)
@@ -147,7 +147,9 @@ def observables(model: DropletModel) -> tuple[dict[str, float], dict[str, Curve]
     far_z = float(as_.z[-1])
     keep = np.hypot(al.r - tip[0], al.z - tip[1]) > ARC_FIT_EXCLUSION * rx
     zc, R, rms = fit_axisymmetric_arc(al.r[keep], al.z[keep])
-    cos_theta = np.clip((tip[1] - zc) / R, -1.0, 1.0)
+    # Apparent angle: where the fitted sphere meets the far-field substrate plane, as a
+    # spherical-cap fit against the substrate baseline measures it.
+    cos_theta = np.clip((far_z - zc) / R, -1.0, 1.0)
     parts = model.energy_parts()
     V = model.liquid_volume()
     values = {

@@ -25,7 +25,7 @@ SCALARS: dict[str, tuple[str, str]] = {
     "far_field_z": ("µm", "height of the deformed substrate surface at the outer wall"),
     "tpcl_elevation": ("µm", "contact-line height above the far-field substrate surface"),
     "indentation": ("µm", "depression of the liquid-substrate interface on the axis below the far-field surface"),
-    "contact_angle": ("degree", "apparent contact angle of the circular arc fitted to the air-liquid interface"),
+    "contact_angle": ("degree", "apparent contact angle: where the arc fitted to the air-liquid interface meets the far-field substrate plane"),
     "arc_radius": ("µm", "radius of the fitted air-liquid arc"),
     "arc_centre_z": ("µm", "height of the centre of the fitted air-liquid arc"),
     "arc_fit_rms": ("µm", "RMS distance of the air-liquid nodes from the fitted arc"),

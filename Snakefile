@@ -24,8 +24,8 @@ try:
 except WorkflowError as err:
     from softdrop.study import schema_error
 
-    cause = next((a for a in err.args if hasattr(a, "absolute_path")), None)
-    if cause is None:
+    cause = err.__context__  # the jsonschema.ValidationError
+    if not hasattr(cause, "absolute_path"):
         raise
     raise WorkflowError(f"invalid configuration: {schema_error(cause)}") from None
 

@@ -582,25 +582,66 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--manifest", metavar="MANIFEST.json", help="study manifest written by the workflow")
     parser.add_argument("--out", metavar="STUDY.nc", help="the study dataset")
     parser.add_argument("--nodes", metavar="STUDY_nodes.nc", help="companion file with the raw interface nodes")
-    parser.add_argument("--record-failure", metavar="CASE.nc",
-                        help="instead: write a failure record for a relaxation that produced no output")
-    parser.add_argument("--status", default="failed", help="status text of --record-failure")
-    parser.add_argument("--attr", action="append", default=[], metavar="KEY=VALUE",
-                        help="input attribute of --record-failure (repeatable)")
+    g = parser.add_argument_group("failure records (used by the workflow)")
+    g.add_argument("--record-failure", metavar="CASE.nc",
+                   help="instead: write the record of a relaxation that produced no output")
+    g.add_argument("--status", help="status text of the record (default: from --exit-code)")
+    g.add_argument("--exit-code", type=int, help="exit code of the failed softdrop relax")
+    g.add_argument("--on-failure", choices=("record", "stop"), default="record",
+                   help="with --exit-code: record the failure (exit 0) or stop (exit with that code); "
+                        "exit codes >= 128 (killed by a signal) are never recorded")
+    g.add_argument("--log", metavar="LOG", help="log file of the failed job (named in the status, warning appended)")
+    g.add_argument("--attr", action="append", default=[], metavar="KEY=VALUE",
+                   help="input attribute of the record (repeatable)")
+    g.add_argument("relax_args", nargs=argparse.REMAINDER, metavar="-- RELAX-OPTIONS",
+                   help="the softdrop relax options of the failed run (their case parameters become attributes)")
+
+
+#: softdrop relax options that identify a case -> attribute name
+_CASE_OPTIONS = {"--substrate": "substrate", "--volume": "volume", "--rx": "rx", "--G": "G", "--H": "H",
+                 "--theta-s": "theta_s", "--resolution": "resolution", "--energy": "energy_variant"}
+
+
+def _relax_attrs(tokens: list[str]) -> dict[str, str]:
+    tokens = [t for t in tokens if t != "--"]
+    out = {}
+    for opt, val in zip(tokens, tokens[1:]):
+        if opt in _CASE_OPTIONS:
+            out[_CASE_OPTIONS[opt]] = val
+    return out
+
+
+def _record(args) -> int:
+    attrs = _relax_attrs(args.relax_args or [])
+    for item in args.attr:
+        if "=" not in item:
+            print(f"softdrop collect: --attr needs KEY=VALUE, got {item!r}", file=sys.stderr)
+            return 2
+        k, v = item.split("=", 1)
+        attrs[k] = v
+    where = f" (log: {args.log})" if args.log else ""
+    if args.exit_code is not None:
+        code = args.exit_code
+        if code >= 128 or args.on_failure == "stop":
+            why = "killed by a signal" if code >= 128 else "failures: stop"
+            print(f"softdrop relax exited with code {code} ({why}): not recorded, the job fails{where}",
+                  file=sys.stderr)
+            return code if code > 0 else 1
+        status = args.status or f"failed: softdrop relax exited with code {code}{where}"
+    else:
+        status = args.status or "failed"
+    write_failure_record(args.record_failure, status, attrs)
+    msg = f"WARNING: {status}; recorded as a NaN case: {args.record_failure}"
+    print(msg, file=sys.stderr)
+    if args.log:
+        with open(args.log, "a") as fh:
+            print(msg, file=fh)
+    return 0
 
 
 def run(args: argparse.Namespace) -> int:
     if args.record_failure:
-        attrs = {}
-        for item in args.attr:
-            if "=" not in item:
-                print(f"softdrop collect: --attr needs KEY=VALUE, got {item!r}", file=sys.stderr)
-                return 2
-            k, v = item.split("=", 1)
-            attrs[k] = v
-        write_failure_record(args.record_failure, args.status, attrs)
-        print(f"recorded failure: {args.record_failure}: {args.status}")
-        return 0
+        return _record(args)
     missing = [o for o in ("manifest", "out", "nodes") if not getattr(args, o)]
     if missing:
         print(f"softdrop collect: missing --{', --'.join(missing)}", file=sys.stderr)

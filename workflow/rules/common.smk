@@ -124,6 +124,57 @@ def all_targets():
     return out
 
 
+# per study: the `softdrop relax` options beyond the case parameters (one string, so that a
+# job's shell command stays short: formatting it is most of the DAG-building time)
+STUDY_RELAX_OPTIONS = {
+    name: " ".join(
+        filter(
+            None,
+            [
+                sd.resolution_args(config, resolution_of(name)),
+                sd.relax_args(config, st.spec),
+            ],
+        )
+    )
+    for name, st in STUDIES.items()
+}
+
+
+def relax_args(wc):
+    """Every option of `softdrop relax` for one relaxation except --mesh and --out."""
+    return (
+        f"--substrate {wc.substrate} --volume {wc.volume} --rx {wc.rx} --G {wc.G} --H {wc.H}"
+        f" --theta-s {wc.theta_s} {STUDY_RELAX_OPTIONS[wc.study]}"
+    )
+
+
+def mesh_args(wc):
+    """Every option of `softdrop mesh` for the mesh of wildcards (resolution in wc or study)."""
+    res = getattr(wc, "resolution", None) or resolution_of(wc.study)
+    return (
+        f"--substrate {wc.substrate} --volume {wc.volume} --rx {wc.rx} --H {wc.H}"
+        f" {sd.resolution_args(config, res)}"
+    )
+
+
+def optimum_args(wc, input):
+    """(fit ok, relax options at r_x*, mesh options at r_x*, status) of an optimum job."""
+    fit = fit_result(input)
+    ok = fit["status"] == "ok"
+    rx = fit["rx_opt_text"]
+    case = (
+        f"--substrate {wc.substrate} --volume {wc.volume} --rx {rx} --G {wc.G} --H {wc.H}"
+        f" --theta-s {wc.theta_s}"
+    )
+    res = sd.resolution_args(config, resolution_of(wc.study))
+    return {
+        "ok": int(ok),
+        "relax": f"{case} {STUDY_RELAX_OPTIONS[wc.study]}",
+        "mesh": f"--substrate {wc.substrate} --volume {wc.volume} --rx {rx} --H {wc.H} {res}",
+        "status": shlex.quote(f"not relaxed: fit status {fit['status']}: {fit['message']}"),
+    }
+
+
 def mpi_tasks():
     return int(config["mpi"]["tasks"])
 

@@ -32,14 +32,8 @@ rule optimum:
     log:
         log_path("{study}", "optimum", "{substrate}", "V{volume}_H{H}_G{G}_ts{theta_s}.log"),
     params:
-        ok=lambda wc, input: int(fit_result(input)["status"] == "ok"),
-        rx=lambda wc, input: fit_result(input)["rx_opt_text"],
-        status=lambda wc, input: shlex.quote(
-            f"not relaxed: fit status {fit_result(input)['status']}"
-        ),
+        opt=optimum_args,
         launch=launch_prefix,
-        options=lambda wc: sd.relax_args(config, study_spec(wc)),
-        resolution=lambda wc: sd.resolution_args(config, resolution_of(wc.study)),
         fields=fields_option,
         on_failure=on_failure(),
         softdrop=SOFTDROP,
@@ -55,31 +49,17 @@ rule optimum:
     shell:
         """
         export OMP_NUM_THREADS=1
-        attrs="--attr substrate={wildcards.substrate} --attr volume={wildcards.volume} \
-            --attr G={wildcards.G} --attr H={wildcards.H} --attr theta_s={wildcards.theta_s}"
-        if [ "{params.ok}" != 1 ]; then
-            echo "WARNING: {params.status}; no optimised shape for {output}" | tee {log} >&2
-            {params.softdrop} collect --record-failure {output} --status {params.status} \
-                $attrs --attr rx=nan >> {log} 2>&1
+        if [ "{params.opt[ok]}" != 1 ]; then
+            {params.softdrop} collect --record-failure {output} --status {params.opt[status]} \
+                --log {log} -- {params.opt[relax]}
             exit 0
         fi
         tmp=$(mktemp -d "{resources.tmpdir}/softdrop-optimum.XXXXXX")
         trap 'rm -rf "$tmp"' EXIT
-        mesh=$tmp/optimum.msh
         rc=0
-        {params.softdrop} mesh --substrate {wildcards.substrate} --volume {wildcards.volume} \
-            --rx {params.rx} --H {wildcards.H} {params.resolution} --out $mesh > {log} 2>&1 || rc=$?
-        if [ $rc -eq 0 ]; then
-            {params.launch} {params.softdrop} relax --substrate {wildcards.substrate} \
-                --volume {wildcards.volume} --rx {params.rx} --G {wildcards.G} --H {wildcards.H} \
-                --theta-s {wildcards.theta_s} {params.resolution} {params.options} {params.fields} \
-                --mesh $mesh --out {output} >> {log} 2>&1 || rc=$?
-        fi
-        if [ $rc -ne 0 ]; then
-            if [ $rc -ge 128 ] || [ "{params.on_failure}" = stop ]; then exit $rc; fi
-            echo "WARNING: optimum relaxation failed with exit code $rc; recorded: {output}" | tee -a {log} >&2
-            {params.softdrop} collect --record-failure {output} \
-                --status "failed: optimum relaxation exited with code $rc (log: {log})" \
-                $attrs --attr rx={params.rx} >> {log} 2>&1
-        fi
+        {params.softdrop} mesh {params.opt[mesh]} --out $tmp/optimum.msh > {log} 2>&1 || rc=$?
+        [ $rc -ne 0 ] || {params.launch} {params.softdrop} relax {params.opt[relax]} {params.fields} \
+            --mesh $tmp/optimum.msh --out {output} >> {log} 2>&1 || rc=$?
+        [ $rc -eq 0 ] || {params.softdrop} collect --record-failure {output} --exit-code $rc \
+            --on-failure {params.on_failure} --log {log} -- {params.opt[relax]}
         """

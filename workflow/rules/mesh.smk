@@ -9,7 +9,7 @@ rule mesh:
     log:
         log_path("meshes", "{resolution}", "{substrate}", "V{volume}_H{H}_rx{rx}.log"),
     params:
-        resolution=lambda wc: sd.resolution_args(config, wc.resolution),
+        args=mesh_args,
         softdrop=SOFTDROP,
     conda:
         "../envs/softdrop.yaml"
@@ -18,6 +18,4 @@ rule mesh:
         mem_mb=2000,
         runtime=10,
     shell:
-        "OMP_NUM_THREADS=1 {params.softdrop} mesh --substrate {wildcards.substrate}"
-        " --volume {wildcards.volume} --rx {wildcards.rx} --H {wildcards.H}"
-        " {params.resolution} --out {output} > {log} 2>&1"
+        "OMP_NUM_THREADS=1 {params.softdrop} mesh {params.args} --out {output} > {log} 2>&1"

@@ -1,7 +1,9 @@
 # One relaxation per (study, case, r_x) on the shared mesh; the optimum relaxation at the
-# fitted r_x* lives in fit.smk. A crashed relaxation (non-zero exit without a signal) is
-# recorded as a NaN case with its status when config `failures: record` (the default), so
-# the study dataset still has it; killed jobs (signals) fail as usual and leave no output.
+# fitted r_x* lives in fit.smk. A relaxation that exits non-zero without a signal is recorded
+# as a failed case (NaN values, status naming the exit code and log) when config
+# `failures: record` (the default), so the study dataset still has it; `failures: stop` and
+# killed jobs (signals) fail as usual and leave no output (the solver writes to a temporary
+# name and renames).
 
 
 rule relax:
@@ -19,8 +21,7 @@ rule relax:
         log_path("{study}", "relax", "{substrate}", "V{volume}_H{H}_G{G}_ts{theta_s}", "rx{rx}.log"),
     params:
         launch=launch_prefix,
-        options=lambda wc: sd.relax_args(config, study_spec(wc)),
-        resolution=lambda wc: sd.resolution_args(config, resolution_of(wc.study)),
+        args=relax_args,
         on_failure=on_failure(),
         softdrop=SOFTDROP,
     conda:
@@ -36,17 +37,7 @@ rule relax:
         """
         export OMP_NUM_THREADS=1
         rc=0
-        {params.launch} {params.softdrop} relax --substrate {wildcards.substrate} \
-            --volume {wildcards.volume} --rx {wildcards.rx} --G {wildcards.G} --H {wildcards.H} \
-            --theta-s {wildcards.theta_s} {params.resolution} {params.options} \
-            --mesh {input.mesh} --out {output} > {log} 2>&1 || rc=$?
-        if [ $rc -ne 0 ]; then
-            if [ $rc -ge 128 ] || [ "{params.on_failure}" = stop ]; then exit $rc; fi
-            echo "WARNING: softdrop relax failed with exit code $rc; recorded as a failed case: {output}" | tee -a {log} >&2
-            {params.softdrop} collect --record-failure {output} \
-                --status "failed: softdrop relax exited with code $rc (log: {log})" \
-                --attr substrate={wildcards.substrate} --attr volume={wildcards.volume} \
-                --attr rx={wildcards.rx} --attr G={wildcards.G} --attr H={wildcards.H} \
-                --attr theta_s={wildcards.theta_s} >> {log} 2>&1
-        fi
+        {params.launch} {params.softdrop} relax {params.args} --mesh {input.mesh} --out {output} > {log} 2>&1 || rc=$?
+        [ $rc -eq 0 ] || {params.softdrop} collect --record-failure {output} --exit-code $rc \
+            --on-failure {params.on_failure} --log {log} -- {params.args}
         """

@@ -50,9 +50,9 @@ CURVE_END = {"al": "apex", "ls": "axis", "as": "outer wall"}
 
 #: numeric case attributes kept as variables: name -> (units, long_name)
 INPUT_VARIABLES = {
-    "rz": ("um", "initial vertical semi-axis r_z of the half-ellipsoidal droplet"),
+    "rz": ("µm", "initial vertical semi-axis r_z of the half-ellipsoidal droplet"),
     "K": ("kPa", "bulk modulus K"),
-    "L": ("um", "outer radius L of the computational domain"),
+    "L": ("µm", "outer radius L of the computational domain"),
     "gamma_as": ("mN/m", "substrate-air surface tension gamma_as"),
     "gamma_al": ("mN/m", "liquid-air surface tension gamma_al"),
     "gamma_ls": ("mN/m", "liquid-substrate surface tension gamma_ls"),
@@ -66,14 +66,14 @@ SCALAR_ATTRS = {
     "energy_as": ("fJ", "surface energy of Gamma_as"),
     "energy_al": ("fJ", "surface energy of Gamma_al"),
     "energy_ls": ("fJ", "surface energy of Gamma_ls"),
-    "tpcl_r": ("um", "radius of the three-phase contact line"),
-    "tpcl_z": ("um", "height of the three-phase contact line"),
-    "tpcl_elevation": ("um", "contact-line elevation above the far-field substrate surface"),
-    "indentation": ("um", "indentation of the substrate below the droplet centre"),
+    "tpcl_r": ("µm", "radius of the three-phase contact line"),
+    "tpcl_z": ("µm", "height of the three-phase contact line"),
+    "tpcl_elevation": ("µm", "contact-line elevation above the far-field substrate surface"),
+    "indentation": ("µm", "indentation of the substrate below the droplet centre"),
     "contact_angle": ("degree", "apparent contact angle"),
     "solid_angle": ("degree", "solid opening angle at the contact line"),
     "volume_error": ("1", "relative droplet volume error"),
-    "stretch_radius": ("um", "radius around the contact line with stretch > 1.1"),
+    "stretch_radius": ("µm", "radius around the contact line with stretch > 1.1"),
     "converged": ("1", "relaxation reached a stationary state (1) or not (0)"),
     "n_steps": ("1", "accepted pseudo-time steps"),
     "n_newton": ("1", "Newton iterations"),
@@ -83,8 +83,8 @@ SCALAR_ATTRS = {
 #: optional stretch field near the contact line (1-d, one dim, e.g. ``stretch_point``),
 #: kept for the optimised shapes in the companion file as opt_stretch_r/_z/opt_stretch
 FIELD_VARIABLES = {
-    "stretch_r": ("um", "radial position of a stretch sample point (deformed)"),
-    "stretch_z": ("um", "vertical position of a stretch sample point (deformed)"),
+    "stretch_r": ("µm", "radial position of a stretch sample point (deformed)"),
+    "stretch_z": ("µm", "vertical position of a stretch sample point (deformed)"),
     "stretch": ("1", "local stretch sqrt(tr(F^T F)/3)"),
 }
 
@@ -183,7 +183,7 @@ def read_relaxation(path: str) -> dict:
                 if name.startswith("history_"):
                     out["history"][name] = data
                     out["history_attrs"][name] = attrs
-                elif name[:3] in ("al_", "ls_", "as_") and name[3:] in ("r", "z"):
+                elif name[:3] in ("al_", "ls_", "as_") and name[3:] in ("r", "z", "R0", "Z0"):
                     out["curves"][name] = data
                     out.setdefault("curve_attrs", {})[name] = attrs
                 elif name in FIELD_VARIABLES:
@@ -300,7 +300,8 @@ def build(manifest: dict, read=read_relaxation):
             curv[f"{k}_r"][where] = rr
             curv[f"{k}_z"][where] = zz
             lens[k][where] = length
-            nodes[k] = (np.asarray(r, dtype=float), np.asarray(z, dtype=float))
+            nodes[k] = {c: np.asarray(rec["curves"][f"{k}_{c}"], dtype=float)
+                        for c in ("r", "z", "R0", "Z0") if f"{k}_{c}" in rec["curves"]}
         raw_store[where] = nodes
         if rec["history"]:
             hist_store[where] = rec["history"]
@@ -353,8 +354,8 @@ def build(manifest: dict, read=read_relaxation):
     ds = xr.Dataset()
     coord_attrs = {
         "substrate": {"long_name": "substrate (softdrop.materials.SUBSTRATES)"},
-        "volume": {"units": "um3", "long_name": "droplet volume V"},
-        "H": {"units": "um", "long_name": "substrate thickness H"},
+        "volume": {"units": "µm3", "long_name": "droplet volume V"},
+        "H": {"units": "µm", "long_name": "substrate thickness H"},
         "theta_s": {"units": "degree", "long_name": "solid opening angle theta_s of the Neumann construction"},
     }
     if manifest["G_kind"] == "relative":
@@ -365,7 +366,7 @@ def build(manifest: dict, read=read_relaxation):
         coord_attrs["rx"] = {"units": "1", "long_name": "initial contact-line radius r_x relative to the rigid "
                              "spherical-cap base radius (see rx_value, cap_radius)"}
     else:
-        coord_attrs["rx"] = {"units": "um", "long_name": "initial contact-line radius r_x"}
+        coord_attrs["rx"] = {"units": "µm", "long_name": "initial contact-line radius r_x"}
     for d in sd.DIMS:
         vals = coords[d]
         arr = np.array(vals, dtype=object if d == "substrate" else float)
@@ -383,8 +384,8 @@ def build(manifest: dict, read=read_relaxation):
         ds[name] = (dims, data, attrs)
 
     put("requested", tuple(case_dims), requested, "1", "case is part of the study (1) or only a cell of the product grid (0)")
-    put("rx_value", dims_full, rx_value, "um", "initial contact-line radius r_x of the relaxation")
-    put("cap_radius", tuple(case_dims), cap_radius, "um",
+    put("rx_value", dims_full, rx_value, "µm", "initial contact-line radius r_x of the relaxation")
+    put("cap_radius", tuple(case_dims), cap_radius, "µm",
         "base radius of the rigid spherical cap with the case's volume and Young angle (NaN for explicit r_x grids)")
     put("G_value", ("substrate", "G"), G_value, "kPa", "shear modulus G used in the relaxations")
     put("status", dims_full, status, None, "status of the relaxation (solver status, failure or not_requested)")
@@ -399,9 +400,9 @@ def build(manifest: dict, read=read_relaxation):
         put(name, dims_full, inputs[name], u, ln)
     for k in INTERFACES:
         for c, what in (("r", "radial"), ("z", "vertical")):
-            put(f"{k}_{c}", dims_full + ("s",), curves[f"{k}_{c}"], "um",
+            put(f"{k}_{c}", dims_full + ("s",), curves[f"{k}_{c}"], "µm",
                 f"{what} coordinate of the deformed {INTERFACE_NAMES[k]} on s (contact line to {CURVE_END[k]})")
-        put(f"{k}_length", dims_full, lengths[k], "um", f"arc length of the deformed {INTERFACE_NAMES[k]}")
+        put(f"{k}_length", dims_full, lengths[k], "µm", f"arc length of the deformed {INTERFACE_NAMES[k]}")
 
     n_step = max([len(v) for st in (history, opt_history) for h in st.values() for v in h.values()] or [0])
 
@@ -433,14 +434,14 @@ def build(manifest: dict, read=read_relaxation):
     # fit
     deg = degree if degree is not None else int((manifest.get("fit") or {}).get("degree", 4))
     fit_vars = {
-        "rx_opt": ("um", "optimised initial radius r_x* (minimum of the fitted energy; NaN unless inside the grid)"),
+        "rx_opt": ("µm", "optimised initial radius r_x* (minimum of the fitted energy; NaN unless inside the grid)"),
         "energy_opt": ("fJ", "fitted energy at r_x*"),
         "fit_residual": ("fJ", "rms residual of the polynomial fit of energy vs r_x"),
         "fit_relative_residual": ("1", "rms residual of the fit relative to the energy range of the grid"),
         "fit_condition": ("1", "condition number of the scaled Vandermonde matrix"),
-        "fit_curvature": ("fJ/um2", "second derivative of the fitted energy at r_x*"),
-        "fit_rx_center": ("um", "centre c of the fitted r_x range (x = (r_x - c)/h)"),
-        "fit_rx_halfwidth": ("um", "half-width h of the fitted r_x range (x = (r_x - c)/h)"),
+        "fit_curvature": ("fJ/µm2", "second derivative of the fitted energy at r_x*"),
+        "fit_rx_center": ("µm", "centre c of the fitted r_x range (x = (r_x - c)/h)"),
+        "fit_rx_halfwidth": ("µm", "half-width h of the fitted r_x range (x = (r_x - c)/h)"),
         "fit_energy_offset": ("fJ", "energy offset E0 of the fit (E = E0 + dE * sum_k a_k x**k)"),
         "fit_energy_scale": ("fJ", "energy scale dE of the fit (E = E0 + dE * sum_k a_k x**k)"),
         "fit_n_points": ("1", "converged relaxations used in the fit"),
@@ -476,7 +477,7 @@ def build(manifest: dict, read=read_relaxation):
 
     # optimum
     put("opt_status", tuple(case_dims), opt["status"], None, "status of the optimised relaxation at r_x*")
-    put("opt_rx", tuple(case_dims), opt["rx"], "um", "initial radius r_x* of the optimised relaxation")
+    put("opt_rx", tuple(case_dims), opt["rx"], "µm", "initial radius r_x* of the optimised relaxation")
     for name in sorted(opt["scalars"]):
         u, ln = SCALAR_ATTRS.get(name, (None, name))
         a = dict(scalar_attrs.get(name, {}))
@@ -485,9 +486,9 @@ def build(manifest: dict, read=read_relaxation):
         ds["opt_" + name] = (tuple(case_dims), opt["scalars"][name], a)
     for k in INTERFACES:
         for c, what in (("r", "radial"), ("z", "vertical")):
-            put(f"opt_{k}_{c}", tuple(case_dims) + ("s",), opt["curves"][f"{k}_{c}"], "um",
+            put(f"opt_{k}_{c}", tuple(case_dims) + ("s",), opt["curves"][f"{k}_{c}"], "µm",
                 f"optimised shape: {what} coordinate of the deformed {INTERFACE_NAMES[k]} on s")
-        put(f"opt_{k}_length", tuple(case_dims), opt["lengths"][k], "um",
+        put(f"opt_{k}_length", tuple(case_dims), opt["lengths"][k], "µm",
             f"optimised shape: arc length of the deformed {INTERFACE_NAMES[k]}")
 
     n_failed = int(sum(1 for v in status.ravel() if str(v).startswith("failed")))
@@ -519,26 +520,27 @@ def build(manifest: dict, read=read_relaxation):
 
     # ------------------------------------------------------------------ raw nodes
     nodes = xr.Dataset(coords={d: ds.coords[d] for d in sd.DIMS})
+    comp_names = {"r": "radial coordinate", "z": "vertical coordinate",
+                  "R0": "reference radial coordinate", "Z0": "reference vertical coordinate"}
     for prefix, store, shape, dims in (("", raw, full, dims_full), ("opt_", opt_raw, case_shape, tuple(case_dims))):
         for k in INTERFACES:
-            n_max = max((len(v[k][0]) for v in store.values() if k in v), default=0)
+            n_max = max((len(v[k]["r"]) for v in store.values() if k in v), default=0)
             if n_max == 0:
                 continue
-            rr = np.full(shape + (n_max,), np.nan)
-            zz = np.full(shape + (n_max,), np.nan)
-            cnt = np.zeros(shape, dtype=np.int32)
-            for where, v in store.items():
-                if k in v:
-                    r, z = v[k]
-                    rr[where + (slice(0, len(r)),)] = r
-                    zz[where + (slice(0, len(z)),)] = z
-                    cnt[where] = len(r)
             dim = f"{prefix}{k}_node"
             label = "optimised shape: " if prefix else ""
-            nodes[f"{prefix}{k}_r"] = (dims + (dim,), rr, {"units": "um", "long_name": f"{label}radial coordinate of the "
-                                       f"nodes of {INTERFACE_NAMES[k]} in solver order (NaN-padded)"})
-            nodes[f"{prefix}{k}_z"] = (dims + (dim,), zz, {"units": "um", "long_name": f"{label}vertical coordinate of "
-                                       f"the nodes of {INTERFACE_NAMES[k]} in solver order (NaN-padded)"})
+            cnt = np.zeros(shape, dtype=np.int32)
+            for c, what in comp_names.items():
+                if not any(k in v and c in v[k] for v in store.values()):
+                    continue
+                arr = np.full(shape + (n_max,), np.nan)
+                for where, v in store.items():
+                    if k in v and c in v[k]:
+                        arr[where + (slice(0, len(v[k][c])),)] = v[k][c]
+                        cnt[where] = len(v[k][c])
+                nodes[f"{prefix}{k}_{c}"] = (dims + (dim,), arr, {
+                    "units": "µm",
+                    "long_name": f"{label}{what} of the nodes of {INTERFACE_NAMES[k]} in solver order (NaN-padded)"})
             nodes[f"{prefix}{k}_n"] = (dims, cnt, {"units": "1", "long_name": f"{label}number of nodes of {INTERFACE_NAMES[k]}"})
     if opt_fields:
         n_max = max(len(v) for f in opt_fields.values() for v in f.values())

@@ -177,6 +177,29 @@ def _no_data(path, text):
     plt.close(fig)
 
 
+def _global_limits(ax, shapes, z_offset=False, pad_below=0.35):
+    """x/y limits (equal aspect) showing whole droplets: [-1.35 R, 1.35 R] and the full height."""
+    import numpy as np
+
+    R = max((s["tpcl"][0] for s in shapes if np.isfinite(s["tpcl"][0])), default=1.0)
+    tops, bottoms, bases = [], [], []
+    for s in shapes:
+        off = s["H"] if z_offset else 0.0
+        if np.isfinite(s["al"][1]).any():
+            tops.append(np.nanmax(s["al"][1]) - off)
+        if np.isfinite(s["ls"][1]).any():
+            bottoms.append(np.nanmin(s["ls"][1]) - off)
+        bases.append(s["H"] - off)
+    top = max(tops, default=1.0)
+    base = min(bases)
+    height = max(top - base, 1e-3)
+    bottom = min(bottoms + [base]) - pad_below * height
+    ax.set_xlim(-1.35 * R, 1.35 * R)
+    ax.set_ylim(bottom, top + 0.12 * height)
+    ax.set_aspect("equal")
+    return R
+
+
 def _zoom(ax, centre, half_width, aspect=1.0):
     ax.set_xlim(centre[0] - half_width, centre[0] + half_width)
     ax.set_ylim(centre[1] - half_width * aspect, centre[1] + half_width * aspect)
@@ -328,18 +351,19 @@ def _inset(ax, shp, half_width_um, *, loc=(0.58, 0.08, 0.38, 0.38)):
 
 def fig_droplets(ds, nodes, out):
     import matplotlib.pyplot as plt
-    import numpy as np
 
     cases = requested_cases(ds)
-    by_sub: dict[str, list] = {}
-    for c in cases:
-        by_sub.setdefault(c["substrate"], []).append(c)
-    if not by_sub:
+    rows: dict[tuple, list] = {}
+    for c in cases:  # one row per substrate (and per value of any other swept parameter)
+        key = tuple((d, c[d]) for d in CASE_DIMS if d != "volume")
+        rows.setdefault(key, []).append(c)
+    if not rows:
         return _no_data(out, "no cases")
-    nrows = len(by_sub)
-    ncols = max(len(v) for v in by_sub.values())
-    fig, axes = plt.subplots(nrows, ncols, figsize=(4.4 * ncols, 3.4 * nrows), squeeze=False)
-    for r, (sub_name, cs) in enumerate(by_sub.items()):
+    rows = dict(list(rows.items())[:6])
+    nrows = len(rows)
+    ncols = max(len(v) for v in rows.values())
+    fig, axes = plt.subplots(nrows, ncols, figsize=(5.0 * ncols, 2.6 * nrows + 0.4), squeeze=False)
+    for r, cs in enumerate(rows.values()):
         cs = sorted(cs, key=lambda c: -c["volume"])  # largest left, as in the paper
         for j in range(ncols):
             ax = axes[r, j]
@@ -352,17 +376,14 @@ def fig_droplets(ds, nodes, out):
                 continue
             draw_shape(ax, shp, label=shp["note"] or None)
             undeformed(ax, shp["H"])
-            R = shp["tpcl"][0] if np.isfinite(shp["tpcl"][0]) else 1.0
-            top = np.nanmax(shp["al"][1])
-            ax.set_xlim(-1.4 * R, 1.4 * R)
-            ax.set_ylim(shp["H"] - 0.35 * (top - shp["H"]) - 0.05 * R, top + 0.15 * (top - shp["H"]))
-            ax.set_aspect("equal")
+            R = _global_limits(ax, [shp], pad_below=0.9)
             ax.set_xlabel("r (µm)")
             ax.set_ylabel("z (µm)")
-            ax.set_title(f"{sub_name}, V = {cs[j]['volume']:g} µm³, R = {R:.3g} µm", fontsize=9)
-            _inset(ax, shp, max(0.08 * R, 0.01), loc=(0.62, 0.62, 0.36, 0.36))
+            ax.set_title(f"{case_label(ds, cs[j], skip=['volume'])}, V = {cs[j]['volume']:g} µm³, R = {R:.3g} µm",
+                         fontsize=9)
+            _inset(ax, shp, max(0.06 * R, 0.01), loc=(0.74, 0.12, 0.24, 0.42))
             if shp["note"]:
-                ax.legend(fontsize=6, loc="lower left")
+                ax.legend(fontsize=6, loc="upper left")
     fig.tight_layout()
     _finish(fig, out)
     plt.close(fig)
@@ -384,7 +405,8 @@ def fig_compare(ds, nodes, out, dim):
     groups = _other_cases(ds, dim)[:4]
     if not groups:
         return _no_data(out, "no cases")
-    fig, axes = plt.subplots(len(groups), 2, figsize=(10.5, 4.0 * len(groups)), squeeze=False)
+    fig, axes = plt.subplots(len(groups), 2, figsize=(12.0, 3.6 * len(groups)), squeeze=False,
+                             gridspec_kw={"width_ratios": [1.8, 1]})
     colors = plt.get_cmap("tab10")
     for row, group in zip(axes, groups):
         ax0, ax1 = row
@@ -405,11 +427,7 @@ def fig_compare(ds, nodes, out, dim):
         base = 0.0 if dim == "H" else ref["H"]
         for ax in row:
             undeformed(ax, base)
-        R = ref["tpcl"][0] if np.isfinite(ref["tpcl"][0]) else 1.0
-        top = np.nanmax(ref["al"][1]) - (ref["H"] if dim == "H" else 0.0)
-        ax0.set_xlim(-1.4 * R, 1.4 * R)
-        ax0.set_ylim(base - 0.35 * (top - base) - 0.05 * R, top + 0.15 * (top - base))
-        ax0.set_aspect("equal")
+        R = _global_limits(ax0, [shp for _, shp in shapes], z_offset=dim == "H")
         ax0.set_xlabel("r (µm)")
         ax0.set_ylabel("z − H (µm)" if dim == "H" else "z (µm)")
         title = case_label(ds, group[0], skip=[dim])
@@ -426,6 +444,7 @@ def fig_compare(ds, nodes, out, dim):
             w = 0.15 * R
         if np.isfinite(tp[0]):
             _zoom(ax1, (tp[0], tp[1] - z_off), w, aspect=0.6)
+            ax1.set_aspect("equal", adjustable="box")
         ax1.set_xlabel("r (µm)")
         ax1.set_ylabel("z − H (µm)" if dim == "H" else "z (µm)")
         ax1.set_title("magnified near the contact line", fontsize=9)

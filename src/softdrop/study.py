@@ -61,6 +61,8 @@ MESH_OPTIONS = {
     "growth": "--growth",
     "h_interface": "--h-interface",
     "h_far": "--h-far",
+    "lambda_c": "--lambda-c",
+    "initial_shape": "--initial-shape",
 }
 
 
@@ -322,7 +324,8 @@ def resolution_args(config: dict, name: str) -> str:
     parts = [f"--resolution {preset.get('base', 'default')}"]
     for k, opt in MESH_OPTIONS.items():
         if preset.get(k) is not None:
-            parts.append(f"{opt} {fmt(preset[k])}")
+            v = preset[k]
+            parts.append(f"{opt} {v if isinstance(v, str) else fmt(v)}")
     return " ".join(parts)
 
 

@@ -38,6 +38,11 @@ properties:
         growth: {$ref: "#/$defs/positive", description: "grading rate of the element size away from the contact point"}
         h_interface: {$ref: "#/$defs/positive", description: "element size on Γ_ls and Γ_al (µm)"}
         h_far: {$ref: "#/$defs/positive", description: "far-field element size (µm)"}
+        lambda_c: {$ref: "#/$defs/positive", description: "refinement length scale (µm; default the substrate's γ_al/G)"}
+        initial_shape:
+          type: string
+          enum: [cap, ellipse]
+          description: "reference liquid domain: rigid spherical cap of the same (V, r_x) or the paper's half ellipse"
   solver:
     $ref: "#/$defs/solver"
     default: {}

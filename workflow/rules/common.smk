@@ -117,10 +117,19 @@ def figure_files(name):
 
 
 def all_targets():
+    """Datasets and figures of every study, and every relaxation, fit and optimum.
+
+    Requesting the intermediate results too makes a plain rerun recompute a deleted result file
+    (and what depends on it); Snakemake would otherwise leave a missing intermediate file missing
+    as long as the dataset built from it is up to date.
+    """
     out = []
     for name in STUDIES:
         out.extend([DATASET.format(study=name), NODES.format(study=name)])
         out.extend(figure_files(name))
+        out.extend(relax_files(name))
+        out.extend(fit_files(name))
+        out.extend(optimum_files(name))
     return out
 
 

@@ -76,10 +76,12 @@ K_OVER_G = 1000.0
 #: integrals of different degrees with the polynomial volumetric term.
 CELL_QUADRATURE_DEGREE = 2
 #: k_m of the liquid's mesh-quality term k_m/2 (J − J̄)² (see the module docstring), in units
-#: of the capillary pressure γ_al/r_x. It must not scale with K: tied to K = 1000 G it makes
-#: the rigid-substrate limit (G = 1e6 kPa) so stiff that the liquid no longer relaxes from
-#: the half ellipse to the cap (stuck at 40° instead of 53°).
-LIQUID_MESH_MODULUS = 10.0
+#: of the capillary pressure γ_al/h_min at the scale of the smallest element. It must not
+#: scale with K: tied to K = 1000 G it makes the rigid-substrate limit (G = 1e6 kPa) so stiff
+#: that the liquid no longer relaxes from the half ellipse to the cap (stuck at 40° instead
+#: of 53°); too weak (γ_al/r_x) and the liquid elements at the contact line collapse on the
+#: default mesh (line search failures down to τ_min).
+LIQUID_MESH_MODULUS = 1.0
 #: The deformed liquid volume ∫ det F 2πr dx: det F · r is a polynomial of degree 4 for a P2
 #: map on straight triangles, integrated exactly by a degree-4 rule. Kept in forms of its own
 #: (the FFCx mixed-degree issue above).
@@ -134,6 +136,13 @@ def deformation_gradient(u, r):
 def area_stretch(F, N):
     """|cof(F) N|: ratio of deformed to reference area for a surface with unit normal N."""
     return ufl.sqrt(ufl.inner(ufl.cofac(F) * N, ufl.cofac(F) * N))
+
+
+def smallest_cell_size(mesh) -> float:
+    """Smallest cell diameter of the mesh (all ranks)."""
+    cells = np.arange(mesh.topology.index_map(mesh.topology.dim).size_local, dtype=np.int32)
+    local = float(mesh.h(mesh.topology.dim, cells).min()) if cells.size else np.inf
+    return mesh.comm.allreduce(local, op=MPI.MIN)
 
 
 def stretch_measure(F):
@@ -198,7 +207,8 @@ class DropletModel:
             W_el = G / 2 * (I1 - 3 - 2 * ufl.ln(J))
         W_vol = K / 2 * (J - 1) ** 2
         self.mean_dilatation = fem.Constant(mesh, 1.0)  # J̄ = V/V⁰ of the previous step
-        W_mesh = LIQUID_MESH_MODULUS * gam.gamma_al / geometry.rx / 2 * (J - self.mean_dilatation) ** 2
+        self.h_min = smallest_cell_size(mesh)
+        W_mesh = LIQUID_MESH_MODULUS * gam.gamma_al / self.h_min / 2 * (J - self.mean_dilatation) ** 2
 
         # Γ_ls is an interior facet. u is continuous across it and cof(F) N = (F t) × (F e_θ)
         # involves only derivatives along the interface, so both sides give the same value.

@@ -24,7 +24,8 @@ def test_rigid_substrate_gives_spherical_cap_at_analytic_angle():
     """G → ∞ (1e6 kPa): starting from the paper's half ellipse, the stationary Γ_al is the
     spherical cap of volume V on the pinned base radius r_x."""
     V, rx = 0.85, 1.0
-    spec = CaseSpec.create("SG186", V, rx, G=1e6, resolution="coarse", initial_shape="ellipse")
+    # The half ellipse must flow into the cap: a long path (≈ 250 linearised steps).
+    spec = CaseSpec.create("SG186", V, rx, G=1e6, resolution="coarse", initial_shape="ellipse", max_steps=1000)
     ds, _, result = run_case(spec, quiet=True)
     assert result.converged
     assert float(ds.arc_fit_rms) / float(ds.arc_radius) < 1e-5
@@ -59,13 +60,27 @@ def test_cap_and_ellipse_reference_shapes_reach_the_same_state(soft_reference):
     """The liquid's reference shape enters only through det F, so both start shapes with the
     same (V, r_x) must relax to the same stationary state."""
     cap, _, _ = soft_reference
-    ellipse, _, result = run_case(CaseSpec.create("SG186", 0.85, 1.0, resolution="coarse", initial_shape="ellipse"), quiet=True)
+    ellipse, _, result = run_case(
+        CaseSpec.create("SG186", 0.85, 1.0, resolution="coarse", initial_shape="ellipse", max_steps=1000), quiet=True
+    )
     assert result.converged
     assert float(ellipse.tpcl_elevation) == pytest.approx(float(cap.tpcl_elevation), abs=5e-4)
     assert float(ellipse.indentation) == pytest.approx(float(cap.indentation), abs=5e-4)
     assert float(ellipse.contact_angle) == pytest.approx(float(cap.contact_angle), abs=0.1)
     # Energies differ only by the reference-area constants' discretisation.
     assert float(ellipse.energy) == pytest.approx(float(cap.energy), abs=2e-2)
+
+
+def test_linearised_and_minimising_schemes_reach_the_same_state(soft_reference):
+    """One Newton iteration per Kelvin–Voigt step (default) versus full minimisation of each
+    incremental problem: the same stationary state, energy to 1e-8 relative."""
+    linear, _, fast = soft_reference
+    full, _, slow = run_case(CaseSpec.create("SG186", 0.85, 1.0, resolution="coarse", scheme="minimising"), quiet=True)
+    assert fast.converged and slow.converged
+    assert float(full.energy) == pytest.approx(float(linear.energy), rel=1e-8)
+    assert float(full.tpcl_elevation) == pytest.approx(float(linear.tpcl_elevation), abs=1e-5)
+    assert float(full.indentation) == pytest.approx(float(linear.indentation), abs=1e-5)
+    assert float(full.contact_angle) == pytest.approx(float(linear.contact_angle), abs=1e-3)
 
 
 def test_paper_energy_precompresses_stress_free_does_not():

@@ -1,0 +1,182 @@
+"""Study configuration: schema (with defaults), semantic checks naming the key, case expansion."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import pytest
+
+from softdrop import study as sd
+
+REPO = Path(__file__).resolve().parents[1]
+SCHEMA = REPO / "workflow" / "schemas" / "config.schema.yaml"
+
+BASE = {"studies": {"s": {"substrate": ["SG186"], "volume": [0.85], "rx": {"span": 0.1, "points": 7}}}}
+
+
+def validate(config):
+    """What the Snakefile does: snakemake.utils.validate (defaults), then softdrop.study.check_config."""
+    from snakemake.exceptions import WorkflowError
+    from snakemake.utils import validate as sm_validate
+
+    try:
+        sm_validate(config, str(SCHEMA))
+    except WorkflowError as err:
+        raise sd.schema_error(err.__context__) from None
+    return sd.check_config(config)
+
+
+def with_(path, value, base=BASE):
+    cfg = copy.deepcopy(base)
+    node = cfg
+    keys = path.split(".")
+    for k in keys[:-1]:
+        node = node.setdefault(k, {})
+    node[keys[-1]] = value
+    return cfg
+
+
+def test_defaults_are_filled_in():
+    cfg = copy.deepcopy(BASE)
+    studies = validate(cfg)
+    assert cfg["results"] == "results" and cfg["resolution"] == "coarse"
+    assert cfg["fit"] == {"degree": 4, "min_points": 5, "max_condition": 1e6, "max_relative_residual": 0.05}
+    assert cfg["mpi"] == {"launcher": "mpiexec", "tasks": 1}
+    s = cfg["studies"]["s"]
+    assert s["G"] == {"relative": [1.0]} and s["H"] == [7.0] and s["theta_s"] == [0.0]
+    (case,) = studies["s"].cases
+    assert case.G == "224" and case.H == "7" and case.theta_s == "0" and len(case.rx) == 7
+    assert studies["s"].rx_kind == "relative"
+
+
+@pytest.mark.parametrize(
+    "path, value, key",
+    [
+        ("studies.s.volume", [-0.85], "studies.s.volume[0]"),
+        ("studies.s.volume", [0], "studies.s.volume[0]"),
+        ("studies.s.volume", ["big"], "studies.s.volume[0]"),
+        ("studies.s.volume", 0.85, "studies.s.volume"),
+        ("studies.s.G", [0], "studies.s.G[0]"),
+        ("studies.s.G", {"relative": [-1]}, "studies.s.G.relative[0]"),
+        ("studies.s.H", [0.0], "studies.s.H[0]"),
+        ("studies.s.theta_s", [180], "studies.s.theta_s[0]"),
+        ("studies.s.rx", [1.0, -0.5], "studies.s.rx[1]"),
+        ("studies.s.rx", {"span": 1.5, "points": 7}, "studies.s.rx.span"),
+        ("studies.s.substrate", ["SG999"], "studies.s.substrate"),
+        ("studies.s.colour", "red", "studies.s.colour"),
+        ("colour", "red", "colour"),
+        ("fit.degree", 1, "fit.degree"),
+        ("failures", "ignore", "failures"),
+        ("studies.s.resolution", "ultra", "studies.s.resolution"),
+        ("studies.s.figures", ["compare_G"], "studies.s.figures"),
+        ("studies.s.figures", ["pie_chart"], "studies.s.figures[0]"),
+        ("run", ["nope"], "run[0]"),
+        ("resolutions", {"coarse": {"h_min": 0.01}}, "resolutions.coarse"),
+    ],
+)
+def test_bad_values_name_the_key(path, value, key):
+    with pytest.raises(sd.ConfigError) as err:
+        validate(with_(path, value))
+    assert err.value.key == key, str(err.value)
+    assert str(err.value).startswith(f"config key {key}:")
+
+
+def test_tensions_without_a_neumann_triangle_name_the_tension():
+    cfg = with_("studies.s.gamma_as", 15.0)
+    cfg["studies"]["s"].update(gamma_al=31.0, gamma_ls=5.0)  # the paper's literature values
+    with pytest.raises(sd.ConfigError) as err:
+        validate(cfg)
+    assert err.value.key == "studies.s.gamma_al" and "Neumann" in str(err.value)
+
+
+def test_partial_tensions_and_theta_s_with_explicit_tensions_are_rejected():
+    with pytest.raises(sd.ConfigError) as err:
+        validate(with_("studies.s.gamma_as", 15.0))
+    assert err.value.key == "studies.s.gamma_al"
+    cfg = with_("studies.s.theta_s", [40.0])
+    cfg["studies"]["s"].update(gamma_as=15.0, gamma_al=18.8, gamma_ls=3.8)
+    with pytest.raises(sd.ConfigError) as err:
+        validate(cfg)
+    assert err.value.key == "studies.s.theta_s"
+
+
+def test_missing_sweep_keys():
+    cfg = copy.deepcopy(BASE)
+    del cfg["studies"]["s"]["rx"]
+    with pytest.raises(sd.ConfigError) as err:
+        validate(cfg)
+    assert err.value.key == "studies.s" and "rx" in str(err.value)
+
+
+def test_relative_grid_follows_the_rigid_cap_and_meshes_are_shared():
+    from softdrop.geometry import cap_base_radius
+    from softdrop.materials import get_substrate
+
+    cfg = with_("studies.s.G", {"relative": [1.0, 0.0625]})
+    cfg["studies"]["s"]["theta_s"] = [0.0, 40.0]
+    (st,) = validate(cfg).values()
+    a = cap_base_radius(0.85, get_substrate("SG186").young_angle)
+    assert len(st.cases) == 4
+    for c in st.cases:
+        assert c.cap_radius == pytest.approx(a)
+        assert float(c.rx[0]) == pytest.approx(0.9 * a, rel=1e-5)
+        assert float(c.rx[-1]) == pytest.approx(1.1 * a, rel=1e-5)
+    # equal Young angle for theta_s = 40: the same r_x grid, hence the same meshes for all G, theta_s
+    assert len({c.rx for c in st.cases}) == 1
+    assert sorted({c.G for c in st.cases}) == ["14", "224"]
+    assert st.coords["G"] == [0.0625, 1.0]
+
+
+def test_blocks_make_a_union_of_products():
+    cfg = {"studies": {"cmp": {
+        "blocks": [{"substrate": ["SG184"], "volume": [20.8, 2.16, 0.147]},
+                   {"substrate": ["SG186"], "volume": [15.1, 0.85, 0.042]}],
+        "rx": {"span": 0.15, "points": 7}}}}
+    (st,) = validate(cfg).values()
+    assert len(st.cases) == 6
+    assert {(c.substrate, c.G) for c in st.cases} == {("SG184", "298"), ("SG186", "224")}
+    assert st.coords["substrate"] == ["SG184", "SG186"] and len(st.coords["volume"]) == 6
+
+
+def test_explicit_grid_and_absolute_G():
+    cfg = with_("studies.s.rx", [0.9, 1.0, 1.1, 1.2, 1.3])
+    cfg["studies"]["s"]["G"] = [100.0, 200.0]
+    (st,) = validate(cfg).values()
+    assert st.rx_kind == "absolute" and st.G_kind == "absolute"
+    assert st.cases[0].rx == ("0.9", "1", "1.1", "1.2", "1.3")
+    assert sorted(c.G for c in st.cases) == ["100", "200"]
+
+
+def test_fmt_and_digest_are_canonical():
+    assert sd.fmt(0.0) == "0" and sd.fmt(224.0) == "224" and sd.fmt(1.883663883770063e-06) == "1.88366e-06"
+    assert sd.fmt(0.8974102659) == "0.89741"
+    assert float(sd.fmt(0.1 + 0.2)) == 0.3
+    assert sd.digest({"a": 1, "b": [1, 2]}) == sd.digest({"b": [1, 2], "a": 1})
+
+
+def test_command_line_fragments():
+    cfg = {"resolutions": {"paper": {"base": "default", "h_min": 0.002, "initial_shape": "ellipse"}},
+           "solver": {"energy": "stress-free", "max_wall": 600}}
+    assert sd.resolution_args(cfg, "coarse") == "--resolution coarse"
+    assert sd.resolution_args(cfg, "paper") == "--resolution default --h-min 0.002 --initial-shape ellipse"
+    args = sd.relax_args(cfg, {"K": 1e5, "max_steps": 50})
+    assert "--energy stress-free" in args and "--max-wall 600" in args and "--K 100000" in args
+    assert "--max-steps 50" in args and "--quiet" in args
+
+
+def test_shipped_configs_are_valid():
+    import yaml
+
+    for name in ("config.yaml", "paper.yaml"):
+        cfg = yaml.safe_load((REPO / "config" / name).read_text())
+        studies = validate(cfg)
+        assert studies, name
+    paper = yaml.safe_load((REPO / "config" / "paper.yaml").read_text())
+    studies = validate(paper)
+    vols = {(c.substrate, float(c.volume)) for c in studies["comparison"].cases}
+    assert vols == {("SG184", 20.8), ("SG184", 2.16), ("SG184", 0.147),
+                    ("SG186", 15.1), ("SG186", 0.85), ("SG186", 0.042)}
+    assert studies["thickness"].coords["H"] == [5.0, 7.0, 10.0]
+    assert studies["solid_angle"].coords["theta_s"] == [0.0, 40.0]
+    assert studies["shear_modulus"].coords["G"] == [0.0625, 1.0]

@@ -1,0 +1,60 @@
+"""Killing the workflow mid-run (Ctrl-C on its process group) and rerunning finishes the remaining
+cases without redoing finished ones; no partial output survives the killed job."""
+
+from __future__ import annotations
+
+import copy
+import os
+import signal
+import subprocess
+import time
+
+import pytest
+import xarray as xr
+
+from wfhelpers import PROFILE_DEFAULT, SNAKEFILE, SNAKEMAKE, TINY, job_counts, snakemake, write_config
+
+pytestmark = pytest.mark.workflow
+
+
+def test_kill_and_rerun_finishes_only_the_rest(tmp_path):
+    cfg = copy.deepcopy(TINY)
+    cfg["studies"]["tiny"]["figures"] = ["energy_rx"]
+    path = write_config(tmp_path, cfg)
+    relax_dir = tmp_path / "results" / "tiny" / "relax" / "SG186" / "V0.85_H7_G224_ts0"
+    cmd = [SNAKEMAKE, "-s", str(SNAKEFILE), "--directory", str(tmp_path), "--configfile", str(path),
+           "--profile", str(PROFILE_DEFAULT), "--cores", "1"]
+    proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            start_new_session=True)
+    deadline = time.time() + 300
+    try:
+        while time.time() < deadline and proc.poll() is None:
+            if len(list(relax_dir.glob("rx*.nc"))) >= 2:
+                break
+            time.sleep(0.2)
+        assert proc.poll() is None, "the workflow finished before it could be interrupted"
+        time.sleep(1.0)  # let the next relaxation start
+        os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C in a terminal does
+        out, _ = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert proc.returncode != 0, out[-3000:]
+    finished = sorted(relax_dir.glob("rx*.nc"))
+    assert 2 <= len(finished) < 6, out[-3000:]
+    leftovers = [p.name for p in relax_dir.iterdir() if p not in finished]
+    assert not leftovers, leftovers  # no partial or temporary files
+    for f in finished:  # every surviving output is complete
+        with xr.open_dataset(f) as ds:
+            assert int(ds["converged"]) in (0, 1) and "status" in ds.attrs
+    assert not (tmp_path / "results" / "tiny" / "tiny.nc").exists()
+    mtimes = {f: f.stat().st_mtime_ns for f in finished}
+
+    dry = snakemake(tmp_path, path, "-n")
+    counts = job_counts(dry.stdout)
+    assert counts.get("relax") == 6 - len(finished), (counts, dry.stdout[-3000:])
+    snakemake(tmp_path, path)
+    assert {f: f.stat().st_mtime_ns for f in finished} == mtimes  # not redone
+    assert len(list(relax_dir.glob("rx*.nc"))) == 6
+    assert (tmp_path / "results" / "tiny" / "tiny.nc").exists()

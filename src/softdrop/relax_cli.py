@@ -39,6 +39,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-steps", type=int, default=200, help="cap on pseudo-time steps")
     parser.add_argument("--max-wall", type=float, default=float("inf"), metavar="s", help="cap on wall time")
     parser.add_argument("--linear-solver", choices=("mumps", "superlu_dist"), default="mumps")
+    parser.add_argument("--scheme", choices=("linearised", "minimising"), default="linearised",
+                        help="one Newton iteration per Kelvin–Voigt step (default) or full minimisation of each step")
     parser.add_argument("--quiet", action="store_true", help="no progress output")
     parser.add_argument("--out", required=True, metavar="FILE.nc", help="netCDF output")
     parser.add_argument("--fields", metavar="DIR", help="also write displacement and stretch for ParaView (VTX)")
@@ -61,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
         spec = spec_from_args(
             args, G=args.G, K=args.K, theta_s=args.theta_s, gamma_as=args.gamma_as, gamma_al=args.gamma_al,
             gamma_ls=args.gamma_ls, energy=args.energy, max_steps=args.max_steps, max_wall=args.max_wall,
-            linear_solver=args.linear_solver,
+            linear_solver=args.linear_solver, scheme=args.scheme,
         )
     except ValueError as err:
         print(f"softdrop relax: error: {err}", file=sys.stderr)

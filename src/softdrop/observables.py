@@ -15,7 +15,7 @@ import dolfinx_solver  # noqa: F401  (must precede dolfinx and petsc4py)
 import numpy as np
 from dolfinx import fem
 
-from softdrop.mesh import GAMMA_AL, GAMMA_AS, GAMMA_LS
+from softdrop.mesh import GAMMA_AL, GAMMA_AS, GAMMA_LS, SUBSTRATE
 from softdrop.model import CELL_QUADRATURE_DEGREE, DropletModel, stretch_measure
 
 #: Γ_al nodes closer than this fraction of r_x to the contact line are left out of the arc
@@ -94,7 +94,12 @@ def solid_opening_angle(tip, as_neighbour, ls_neighbour) -> float:
 
 
 class StretchField:
-    """The paper's local stretch sqrt(tr(FᵀF)/3) at the cell quadrature points."""
+    """The paper's local stretch sqrt(tr(FᵀF)/3) at the quadrature points of the substrate.
+
+    Only the substrate: the liquid has no reference configuration of physical meaning (its
+    interior nodes carry no energy and follow the interfaces through the dissipation), so
+    its F measures mesh motion, not material stretch.
+    """
 
     def __init__(self, model: DropletModel):
         import basix
@@ -107,9 +112,11 @@ class StretchField:
         self._position = fem.Expression(x + model.u, points)
 
     def evaluate(self) -> tuple[np.ndarray, np.ndarray]:
-        """(stretch values, deformed positions) at all owned quadrature points, gathered."""
+        """(stretch, deformed positions) at the owned substrate quadrature points, gathered."""
         mesh = self.model.mesh
-        cells = np.arange(mesh.topology.index_map(mesh.topology.dim).size_local, dtype=np.int32)
+        n_owned = mesh.topology.index_map(mesh.topology.dim).size_local
+        cells = self.model.cell_tags.find(SUBSTRATE)
+        cells = cells[cells < n_owned].astype(np.int32)
         s = self._stretch.eval(mesh, cells).reshape(-1)
         p = self._position.eval(mesh, cells).reshape(-1, 2)
         return np.concatenate(mesh.comm.allgather(s)), np.vstack(mesh.comm.allgather(p))

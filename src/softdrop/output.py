@@ -31,7 +31,7 @@ SCALARS: dict[str, tuple[str, str]] = {
     "arc_fit_rms": ("µm", "RMS distance of the air-liquid nodes from the fitted arc"),
     "solid_angle": ("degree", "solid opening angle at the contact line (between the adjacent Γ_as and Γ_ls chords)"),
     "volume_error": ("1", "relative error of the deformed droplet volume"),
-    "stretch_radius": ("µm", "largest distance from the contact line where sqrt(tr(F^T F)/3) > 1.1"),
+    "stretch_radius": ("µm", "largest distance from the contact line at which the substrate stretch sqrt(tr(F^T F)/3) exceeds 1.1"),
     "converged": ("1", "1 if a stationary state was reached"),
     "n_steps": ("1", "accepted pseudo-time steps"),
     "n_rejected": ("1", "rejected pseudo-time steps"),

@@ -1,0 +1,155 @@
+"""MPI: ``mpiexec -n 2 softdrop relax`` reaches the serial stationary state and writes one file.
+
+Both runs go through the real command line (``sys.executable -m softdrop.cli``), the parallel
+one under the virtual environment's own ``mpiexec`` (MPICH Hydra of the mpi4py/PETSc build). A
+missing ``mpiexec`` is a failure, not a skip: the solver is meant to run in parallel.
+
+Tolerances (measured on the coarse reference case, serial vs 2 ranks, 2 cores):
+
+* The stopping rule accepts a state once the predicted energy decrease is below
+  ``energy_tol``·E₀ + 1e-13·|E| ≈ 2e-9 fJ; parallel MUMPS rounds differently, so the runs may
+  take different step sequences and stop at slightly different points of the same minimum.
+  Worst measured (``--scheme minimising``, 34 vs 32 accepted steps): |ΔE| = 3.9e-10 fJ
+  (2e-14 relative), ΔTPCL, elevation, indentation ≤ 1.0e-10 µm, Δ(contact angle) = 5.5e-8°,
+  Δ(solid angle) = 6.4e-7°, Δ(volume error) = 1.5e-11, Δ(stretch radius) = 1.4e-6 µm (a
+  threshold crossing on quadrature points); the default linearised scheme agrees to ~1e-11 fJ.
+  The bounds below are 10²–10⁴ times those, still 10³ times finer than the discretisation error
+  (tests/test_convergence.py): energy 1e-7 fJ, lengths 1e-6 µm (1e-3 nm), angles 1e-5° / 1e-4°.
+* The liquid has no shear energy: the *tangential* position of the Γ_al nodes is a zero-energy
+  mode steered only by the pseudo-time path, so the nodes slide along the interface by up to
+  ≈ 6e-5 µm between the two runs (2.3e-4 µm measured with an earlier solver version) while the
+  curve itself agrees to ≤ 1e-7 µm normal to it.
+  Γ_al is therefore compared as a curve (normal offset ≤ 1e-5 µm, tangential ≤ 2e-3 µm);
+  Γ_ls and Γ_as nodes belong to the elastic substrate and are compared node by node.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+RANKS = 2
+TIMEOUT = 600  # s; a deadlocked collective must not hang the suite
+
+CASES = {
+    # the brief's command: reference droplet, coarse preset, mesh made in memory, quiet
+    "reference": ["--volume", "0.85", "--rx", "1.0", "--resolution", "coarse", "--quiet"],
+    # the same with the other relaxation scheme (full minimisation of every Kelvin–Voigt step)
+    "reference-minimising": ["--volume", "0.85", "--rx", "1.0", "--resolution", "coarse", "--scheme", "minimising",
+                             "--quiet"],
+    # Neumann construction, mesh read from a .msh file on rank 0 and distributed; progress on
+    "neumann-msh": ["--volume", "0.85", "--rx", "1.0", "--resolution", "coarse", "--theta-s", "40", "--mesh", "{mesh}"],
+}
+
+SCALAR_TOLERANCES = {  # absolute
+    "energy": 1e-7, "energy_elastic": 1e-6, "energy_volumetric": 1e-6, "energy_as": 1e-6,
+    "energy_al": 1e-6, "energy_ls": 1e-6,
+    "tpcl_r": 1e-6, "tpcl_z": 1e-6, "far_field_z": 1e-6, "tpcl_elevation": 1e-6, "indentation": 1e-6,
+    "contact_angle": 1e-5, "solid_angle": 1e-4, "arc_radius": 1e-6, "volume_error": 1e-9,
+    "converged": 0, "n_dofs": 0,
+}
+
+
+def find_mpiexec() -> str:
+    venv_mpiexec = Path(sys.executable).parent / "mpiexec"
+    if venv_mpiexec.is_file() and os.access(venv_mpiexec, os.X_OK):
+        return str(venv_mpiexec)
+    found = shutil.which("mpiexec")
+    if found is None:
+        pytest.fail(f"mpiexec not found (neither {venv_mpiexec} nor on PATH): the parallel solver cannot be tested")
+    return found
+
+
+def clean_env() -> dict[str, str]:
+    """The environment without the variables of an enclosing MPI launcher (a nested mpiexec
+    would otherwise try to join it)."""
+    prefixes = ("PMI_", "PMIX_", "OMPI_", "HYDRA_", "MPIR_", "I_MPI_")
+    return {k: v for k, v in os.environ.items() if not k.startswith(prefixes)}
+
+
+def relax(args: list[str], out: Path, ranks: int | None) -> subprocess.CompletedProcess:
+    cmd = [sys.executable, "-m", "softdrop.cli", "relax", *args, "--out", str(out)]
+    if ranks is not None:
+        cmd = [find_mpiexec(), "-n", str(ranks), *cmd]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=TIMEOUT, env=clean_env(), cwd=out.parent)
+    assert r.returncode == 0, f"{' '.join(cmd)} failed ({r.returncode}):\n{r.stdout}\n{r.stderr}"
+    return r
+
+
+@pytest.fixture(scope="module", params=sorted(CASES))
+def runs(request, tmp_path_factory):
+    """(serial dataset, parallel dataset, parallel CompletedProcess, directory)."""
+    tmp = tmp_path_factory.mktemp(request.param)
+    mesh = tmp / "mesh.msh"
+    args = [a.format(mesh=mesh) for a in CASES[request.param]]
+    if "--mesh" in args:
+        r = subprocess.run([sys.executable, "-m", "softdrop.cli", "mesh", "--volume", "0.85", "--rx", "1.0",
+                            "--resolution", "coarse", "--out", str(mesh)], capture_output=True, text=True,
+                           timeout=TIMEOUT, env=clean_env())
+        assert r.returncode == 0, r.stderr
+    (tmp / "serial").mkdir()
+    (tmp / "mpi").mkdir()
+    relax(args, tmp / "serial" / "case.nc", None)
+    par = relax(args, tmp / "mpi" / "case.nc", RANKS)
+    with xr.open_dataset(tmp / "serial" / "case.nc") as s, xr.open_dataset(tmp / "mpi" / "case.nc") as p:
+        yield s.load(), p.load(), par, args, tmp / "mpi"
+
+
+def test_parallel_run_writes_one_output_once(runs):
+    serial, par, proc, args, directory = runs
+    assert par.attrs["mpi_ranks"] == RANKS and serial.attrs["mpi_ranks"] == 1
+    assert par.attrs["status"] == "converged" and int(par.converged) == 1
+    assert proc.stdout.count("wrote ") == 1, proc.stdout  # rank 0 only
+    assert proc.stdout.count("converged: energy") == 1, proc.stdout
+    assert sorted(p.name for p in directory.iterdir()) == ["case.nc"]  # no temporary, no per-rank copies
+    if "--quiet" in args:
+        assert "step" not in proc.stderr, proc.stderr
+    else:  # progress printed by rank 0 only: one table header, one summary
+        assert proc.stderr.count("energy/fJ") == 1, proc.stderr
+        assert proc.stderr.count("converged:") == 1, proc.stderr
+
+
+def test_parallel_scalars_match_serial(runs):
+    serial, par, *_ = runs
+    diffs = {name: abs(float(par[name]) - float(serial[name])) for name in SCALAR_TOLERANCES}
+    print("\n" + "\n".join(f"  {n:18s} serial {float(serial[n]):.12g}  mpi {float(par[n]):.12g}  |Δ| {d:.2e}"
+                           for n, d in diffs.items()))
+    bad = {n: d for n, d in diffs.items() if d > SCALAR_TOLERANCES[n]}
+    assert not bad, f"serial and {RANKS}-rank stationary states differ: {bad}"
+    # a threshold crossing on quadrature points: agreement to 2 %
+    assert float(par.stretch_radius) == pytest.approx(float(serial.stretch_radius), rel=0.02)
+
+
+def curve(ds, key):
+    return (ds[f"{key}_R0"].values, ds[f"{key}_Z0"].values, ds[f"{key}_r"].values, ds[f"{key}_z"].values)
+
+
+@pytest.mark.parametrize("key", ["al", "ls", "as"])
+def test_parallel_curves_are_complete_and_match(runs, key):
+    """Every interface node exactly once, in the serial order, at the serial position."""
+    serial, par, *_ = runs
+    R, Z, r, z = curve(serial, key)
+    Rp, Zp, rp, zp = curve(par, key)
+    assert len(Rp) == len(R), f"Γ_{key}: {len(Rp)} nodes gathered from {RANKS} ranks, {len(R)} in serial"
+    ref = np.round(np.column_stack([Rp, Zp]), 10)
+    assert len(np.unique(ref, axis=0)) == len(ref), f"Γ_{key}: duplicated nodes after the gather"
+    np.testing.assert_allclose(Rp, R, atol=1e-12)
+    np.testing.assert_allclose(Zp, Z, atol=1e-12)
+    if key != "al":
+        assert np.max(np.hypot(rp - r, zp - z)) <= 1e-6
+        return
+    tangent = np.column_stack([np.gradient(r), np.gradient(z)])
+    tangent /= np.linalg.norm(tangent, axis=1)[:, None]
+    d = np.column_stack([rp - r, zp - z])
+    along = np.abs(np.sum(d * tangent, axis=1))
+    normal = np.abs(d[:, 0] * tangent[:, 1] - d[:, 1] * tangent[:, 0])
+    print(f"\n  Γ_al: max normal offset {normal.max():.2e} µm, max tangential slide {along.max():.2e} µm")
+    assert normal.max() <= 1e-5, "Γ_al of the parallel run is not the serial curve"
+    assert along.max() <= 2e-3, "Γ_al nodes slid far along the interface"

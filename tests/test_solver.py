@@ -156,3 +156,23 @@ def test_meshed_liquid_volume_equals_V_and_presets_scale():
     big = Resolution.preset("default", rx=1.0, H=7.0, lambda_c=0.084)
     assert small.h_min == pytest.approx(s * big.h_min) and small.h_far == pytest.approx(s * big.h_far)
     assert small.growth == big.growth
+
+
+def test_any_consistent_unit_system(soft_reference):
+    """Lengths in nm instead of µm (γ in kPa·nm, G in kPa): the same state, with every length
+    ×1000 and every energy ×1e9 — nothing in the solver assumes µm."""
+    ds, model, _ = soft_reference
+    t = model.params.tensions
+    s = 1e3
+    scaled, _, result = run_case(
+        CaseSpec.create(
+            "SG186", 0.85 * s**3, 1.0 * s, H=7.0 * s, gamma_as=t.gamma_as * s, gamma_al=t.gamma_al * s,
+            gamma_ls=t.gamma_ls * s, lambda_c=s * t.gamma_al / model.params.G, resolution="coarse",
+        ),
+        quiet=True,
+    )
+    assert result.converged
+    for name in ("tpcl_elevation", "indentation", "tpcl_r"):
+        assert float(scaled[name]) == pytest.approx(s * float(ds[name]), rel=1e-6), name
+    assert float(scaled.energy) == pytest.approx(s**3 * float(ds.energy), rel=1e-9)
+    assert float(scaled.contact_angle) == pytest.approx(float(ds.contact_angle), abs=1e-6)

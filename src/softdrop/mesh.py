@@ -241,7 +241,7 @@ def write_msh(geometry: Geometry, resolution: Resolution, path: str | Path) -> P
     try:
         gmsh.option.setNumber("General.Terminal", 0)
         build_gmsh_model(geometry, resolution)
-        # Parameters for provenance (read back by `describe_msh`).
+        # Parameters for provenance, checked against the case by `create_mesh`.
         gmsh.model.setAttribute("softdrop", [f"{k}={v}" for k, v in _provenance(geometry, resolution).items()])
         gmsh.write(str(tmp))
     finally:
@@ -254,20 +254,6 @@ def _provenance(geometry: Geometry, resolution: Resolution) -> dict[str, object]
     return {**asdict(geometry), **{f"mesh_{k}": v for k, v in asdict(resolution).items()}}
 
 
-def describe_msh(path: str | Path) -> dict[str, str]:
-    """The provenance attributes stored by :func:`write_msh`."""
-    import gmsh
-
-    gmsh.initialize(interruptible=False)
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
-        gmsh.open(str(path))
-        values = gmsh.model.getAttribute("softdrop")
-    finally:
-        gmsh.finalize()
-    return dict(item.split("=", 1) for item in values)
-
-
 def create_mesh(comm, geometry: Geometry, resolution: Resolution | None = None, msh: str | Path | None = None):
     """The DOLFINx mesh data (mesh, cell tags, facet tags) of the reference domain.
 
@@ -277,36 +263,40 @@ def create_mesh(comm, geometry: Geometry, resolution: Resolution | None = None, 
     (:func:`correct_liquid_volume`).
     """
     import dolfinx_solver  # noqa: F401  (must precede dolfinx)
+    import gmsh
     from dolfinx.io import gmsh as gmshio
 
-    if msh is not None:
-        stored = describe_msh(msh) if comm.rank == 0 else None
-        stored = comm.bcast(stored, root=0)
-        for key in ("volume", "rx", "H", "L", "shape"):
-            want = getattr(geometry, key)
-            if str(stored[key]) != str(want) and not (
-                key != "shape" and np.isclose(float(stored[key]), want, rtol=1e-12, atol=0)
-            ):
-                raise ValueError(
-                    f"mesh file {msh} was made for {key}={stored[key]}, but this case has {key}={want}"
-                )
-        data = gmshio.read_from_msh(str(msh), comm, rank=0, gdim=2)
-    else:
-        import gmsh
-
-        if resolution is None:
-            raise ValueError("create_mesh needs either a resolution or a mesh file")
-        if comm.rank == 0:
-            gmsh.initialize(interruptible=False)
-            gmsh.option.setNumber("General.Terminal", 0)
+    if msh is None and resolution is None:
+        raise ValueError("create_mesh needs either a resolution or a mesh file")
+    stored = None
+    if comm.rank == 0:
+        gmsh.initialize(interruptible=False)
+        gmsh.option.setNumber("General.Terminal", 0)
+        if msh is not None:
+            gmsh.open(str(msh))
+            stored = dict(item.split("=", 1) for item in gmsh.model.getAttribute("softdrop"))
+        else:
             build_gmsh_model(geometry, resolution)
-        try:
-            data = gmshio.model_to_mesh(gmsh.model, comm, rank=0, gdim=2)
-        finally:
-            if comm.rank == 0:
-                gmsh.finalize()
+    try:
+        stored = comm.bcast(stored, root=0)
+        if msh is not None:
+            _check_stored_geometry(msh, stored, geometry)
+        data = gmshio.model_to_mesh(gmsh.model, comm, rank=0, gdim=2)
+    finally:
+        if comm.rank == 0:
+            gmsh.finalize()
     correct_liquid_volume(data.mesh, data.cell_tags, geometry)
     return data
+
+
+def _check_stored_geometry(msh, stored: dict[str, str], geometry: Geometry) -> None:
+    for key in ("volume", "rx", "H", "L", "shape"):
+        want = getattr(geometry, key)
+        same = str(stored[key]) == str(want) or (
+            key != "shape" and np.isclose(float(stored[key]), want, rtol=1e-12, atol=0)
+        )
+        if not same:
+            raise ValueError(f"mesh file {msh} was made for {key}={stored[key]}, but this case has {key}={want}")
 
 
 def liquid_volume(mesh, cell_tags) -> float:

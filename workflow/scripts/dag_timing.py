@@ -81,6 +81,21 @@ BARE = textwrap.dedent("""\
     """)
 
 
+def _with_features(snakefile: str) -> str:
+    """The bare workflow plus what every real rule has: log, a params function, resources, threads."""
+    out = []
+    for line in snakefile.splitlines():
+        out.append(line)
+        m = line.strip()
+        if m.startswith("output:") and "results/sweep.nc" not in m or m.startswith('output: "results/sweep.nc"'):
+            target = m.split('"')[1]
+            out.append(f'    log: "logs/{target}.log"')
+            out.append("    params: p=lambda wc: ' '.join(f'--{k} {v}' for k, v in wc.items())")
+            out.append("    threads: 1")
+            out.append("    resources: mem_mb=1000, runtime=10")
+    return "\n".join(out).replace('touch {output}"', 'touch {output} > {log} 2>&1 # {params.p}"') + "\n"
+
+
 def time_dry_run(cmd, cwd):
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True)
@@ -101,10 +116,13 @@ def main():
         (tmp / "wf" / "sweep.yaml").write_text(SWEEP)
         (tmp / "bare").mkdir()
         (tmp / "bare" / "Snakefile").write_text(BARE)
+        (tmp / "bare_features").mkdir()
+        (tmp / "bare_features" / "Snakefile").write_text(_with_features(BARE))
         runs = {
             "softdrop workflow": ([SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--configfile", "sweep.yaml",
                                    "-n", "-c1", "--quiet", "rules"], tmp / "wf"),
             "bare workflow": ([SNAKEMAKE, "-n", "-c1", "--quiet", "rules"], tmp / "bare"),
+            "bare + log/params/resources": ([SNAKEMAKE, "-n", "-c1", "--quiet", "rules"], tmp / "bare_features"),
             "softdrop parse only (--list-rules)": ([SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--configfile",
                                                     "sweep.yaml", "--list-rules"], tmp / "wf"),
             "bare parse only (--list-rules)": ([SNAKEMAKE, "--list-rules"], tmp / "bare"),

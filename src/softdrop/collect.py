@@ -349,6 +349,11 @@ def build(manifest: dict, read=read_relaxation):
         else:
             opt["status"][p] = "not requested (optimise: false)"
 
+    # the contract's scalars are always there, NaN where no relaxation produced them
+    for name in SCALAR_ATTRS:
+        scalars.setdefault(name, np.full(full, np.nan))
+        opt["scalars"].setdefault(name, np.full(case_shape, np.nan))
+
     # ------------------------------------------------------------------ dataset
     dims_full = tuple(case_dims) + ("rx",)
     ds = xr.Dataset()

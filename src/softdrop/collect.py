@@ -567,13 +567,20 @@ def write_netcdf(ds, path: str) -> None:
     import numpy as np
 
     encoding = {}
+    for var in ds.variables.values():  # ASCII (udunits) units: char attributes, not NC_STRING
+        u = var.attrs.get("units")
+        if isinstance(u, str) and "µ" in u:
+            var.attrs["units"] = u.replace("µ", "u")
     for name, var in ds.variables.items():
-        if var.dtype.kind == "f" and var.ndim >= 1 and var.size > 64:
-            encoding[name] = {"zlib": True, "complevel": 4}
-        if var.dtype.kind == "f" and name not in ds.coords:
-            encoding.setdefault(name, {})["_FillValue"] = np.nan
+        enc = {}
         if var.dtype == object:
-            encoding[name] = {"dtype": str}
+            enc["dtype"] = str
+        elif var.dtype.kind == "f":
+            enc["_FillValue"] = None if name in ds.coords else np.nan  # CF: no fill value on coordinates
+            if var.ndim >= 1 and var.size > 64:
+                enc.update(zlib=True, complevel=4)
+        if enc:
+            encoding[name] = enc
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
     tmp = f"{path}.tmp{os.getpid()}"
     ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)

@@ -51,7 +51,7 @@ def test_full_chain_produces_dataset_with_optimum_inside_the_grid(study):
         assert var.attrs.get("long_name"), name
         if var.dtype.kind in "fiu":
             assert var.attrs.get("units"), name
-    assert ds["energy"].attrs["units"] == "fJ" and ds["rx_opt"].attrs["units"] == "µm"
+    assert ds["energy"].attrs["units"] == "fJ" and ds["rx_opt"].attrs["units"] == "um"
     assert ds.attrs["Conventions"].startswith("CF") and "DOLFINx" in ds.attrs["source"]
     assert len(ds.attrs["config_digest"]) == 16
     nodes = xr.open_dataset(res / "tiny_nodes.nc")

@@ -20,18 +20,18 @@ SCALARS: dict[str, tuple[str, str]] = {
     "energy_as": ("fJ", "air-substrate interface energy"),
     "energy_al": ("fJ", "air-liquid interface energy"),
     "energy_ls": ("fJ", "liquid-substrate interface energy"),
-    "tpcl_r": ("µm", "radius of the three-phase contact line"),
-    "tpcl_z": ("µm", "height of the three-phase contact line"),
-    "far_field_z": ("µm", "height of the deformed substrate surface at the outer wall"),
-    "tpcl_elevation": ("µm", "contact-line height above the far-field substrate surface"),
-    "indentation": ("µm", "depression of the liquid-substrate interface on the axis below the far-field surface"),
+    "tpcl_r": ("um", "radius of the three-phase contact line"),
+    "tpcl_z": ("um", "height of the three-phase contact line"),
+    "far_field_z": ("um", "height of the deformed substrate surface at the outer wall"),
+    "tpcl_elevation": ("um", "contact-line height above the far-field substrate surface"),
+    "indentation": ("um", "depression of the liquid-substrate interface on the axis below the far-field surface"),
     "contact_angle": ("degree", "apparent contact angle: where the arc fitted to the air-liquid interface meets the far-field substrate plane"),
-    "arc_radius": ("µm", "radius of the fitted air-liquid arc"),
-    "arc_centre_z": ("µm", "height of the centre of the fitted air-liquid arc"),
-    "arc_fit_rms": ("µm", "RMS distance of the air-liquid nodes from the fitted arc"),
-    "solid_angle": ("degree", "solid opening angle at the contact line (between the adjacent Γ_as and Γ_ls chords)"),
+    "arc_radius": ("um", "radius of the fitted air-liquid arc"),
+    "arc_centre_z": ("um", "height of the centre of the fitted air-liquid arc"),
+    "arc_fit_rms": ("um", "RMS distance of the air-liquid nodes from the fitted arc"),
+    "solid_angle": ("degree", "solid opening angle at the contact line (between the adjacent air-substrate and liquid-substrate chords)"),
     "volume_error": ("1", "relative error of the deformed droplet volume"),
-    "stretch_radius": ("µm", "largest distance from the contact line at which the substrate stretch sqrt(tr(F^T F)/3) exceeds 1.1"),
+    "stretch_radius": ("um", "largest distance from the contact line at which the substrate stretch sqrt(tr(F^T F)/3) exceeds 1.1"),
     "converged": ("1", "1 if a stationary state was reached"),
     "n_steps": ("1", "accepted pseudo-time steps"),
     "n_rejected": ("1", "rejected pseudo-time steps"),
@@ -51,7 +51,7 @@ def relaxation_dataset(values: dict, curves: dict, history, attrs: dict) -> xr.D
     for key, description in CURVES.items():
         c = curves[key]
         dim = f"{key}_node"
-        for coord, arr, units in (("r", c.r, "µm"), ("z", c.z, "µm"), ("R", c.R, "µm"), ("Z", c.Z, "µm")):
+        for coord, arr, units in (("r", c.r, "um"), ("z", c.z, "um"), ("R", c.R, "um"), ("Z", c.Z, "um")):
             where = "deformed" if coord in "rz" else "reference"
             axis = "radial" if coord in "rR" else "vertical"
             data[f"{key}_{coord if coord in 'rz' else coord + '0'}"] = xr.Variable(

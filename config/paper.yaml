@@ -56,8 +56,10 @@ studies:
       G = 224 kPa and with G/16 = 14 kPa.
     substrate: [SG186]
     volume: [15.1]
-    rx: {span: 0.15, points: 7}
+    # the G/16 droplet sinks in: its optimum lies below 0.85 of the rigid-cap radius
+    rx: {relative: [0.7, 0.75, 0.8, 0.85, 0.9, 0.95, 1.0, 1.05, 1.1, 1.15]}
     G: {relative: [1.0, 0.0625]}
+    max_steps: 1000
     figures: [compare_G, energy_rx]
   stretch:
     title: "Local stretch near the contact line, SG186, R ≈ 1 µm (V = 0.85 µm³)"
@@ -75,6 +77,9 @@ studies:
       Figure of the introduction: volumes of rigid caps with base radius 2.5 µm, 0.3 µm and
       0.013 µm at SG186's Young angle (13.4, 0.0231, 1.88e-6 µm³).
     substrate: [SG186]
-    volume: [13.4, 0.0231, 1.88e-6]
-    rx: {span: 0.15, points: 7}
+    blocks:
+      - {volume: [13.4, 0.0231], rx: {span: 0.15, points: 7}}
+      # R ≈ 13 nm ≪ λ_c = 80 nm: a liquid lens that sinks in, far below the rigid-cap radius
+      - {volume: [1.88e-6], rx: {relative: [0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]}}
+    max_steps: 1000
     figures: [intro, energy_rx]

@@ -96,6 +96,7 @@ def shape_of(ds, case):
         out["stretch_radius"] = _scalar(sub, "opt_stretch_radius")
         out["indentation"] = _scalar(sub, "opt_indentation")
         out["rx"] = _scalar(sub, "opt_rx")
+        out["z_far"] = _scalar(sub, "opt_far_field_z")
         out["optimised"] = True
         return out
     if "energy" in ds and np.isfinite(sub["energy"].values).any():
@@ -107,6 +108,7 @@ def shape_of(ds, case):
         out["stretch_radius"] = _scalar(g, "stretch_radius")
         out["indentation"] = _scalar(g, "indentation")
         out["rx"] = float(g["rx_value"])
+        out["z_far"] = _scalar(g, "far_field_z")
         out["note"] = "grid minimum, not optimised"
         return out
     return None
@@ -405,19 +407,24 @@ def fig_compare(ds, nodes, out, dim):
     groups = _other_cases(ds, dim)[:4]
     if not groups:
         return _no_data(out, "no cases")
-    fig, axes = plt.subplots(len(groups), 2, figsize=(12.0, 3.6 * len(groups)), squeeze=False,
-                             gridspec_kw={"width_ratios": [1.8, 1]})
+    ncols = 3 if dim == "H" else 2
+    fig, axes = plt.subplots(len(groups), ncols, figsize=(12.0 + 4.0 * (ncols - 2), 3.6 * len(groups)),
+                             squeeze=False, gridspec_kw={"width_ratios": [1.8, 1, 1][:ncols]})
     colors = plt.get_cmap("tab10")
     for row, group in zip(axes, groups):
-        ax0, ax1 = row
+        ax0, ax1 = row[0], row[1]
+        row = row[:2]
         group = sorted(group, key=lambda c: c[dim])
         shapes = [(c, shape_of(ds, c)) for c in group]
         shapes = [(c, s) for c, s in shapes if s is not None]
         if not shapes:
             ax0.text(0.5, 0.5, "no result", ha="center", transform=ax0.transAxes)
             continue
+        if dim == "H":  # measure against the deformed far-field surface (the base), else H
+            for _, shp in shapes:
+                shp["base"] = shp["z_far"] if np.isfinite(shp.get("z_far", math.nan)) else shp["H"]
         for i, (c, shp) in enumerate(shapes):
-            z_off = shp["H"] if dim == "H" else 0.0
+            z_off = shp["base"] if dim == "H" else 0.0
             lab = case_label(ds, c, skip=[d for d in CASE_DIMS if d != dim]) or f"{dim} = {c[dim]}"
             if shp["note"]:
                 lab += f" ({shp['note']})"
@@ -427,15 +434,16 @@ def fig_compare(ds, nodes, out, dim):
         base = 0.0 if dim == "H" else ref["H"]
         for ax in row:
             undeformed(ax, base)
-        R = _global_limits(ax0, [shp for _, shp in shapes], z_offset=dim == "H")
+        R = _global_limits(ax0, [dict(shp, H=shp["base"]) if dim == "H" else shp for _, shp in shapes],
+                           z_offset=dim == "H")
         ax0.set_xlabel("r (µm)")
-        ax0.set_ylabel("z − H (µm)" if dim == "H" else "z (µm)")
+        ax0.set_ylabel("z − z_base (µm)" if dim == "H" else "z (µm)")
         title = case_label(ds, group[0], skip=[dim])
         ax0.set_title(f"{title}: global shape", fontsize=9)
         ax0.legend(fontsize=7, loc="upper right")
         # magnified: contact line region (theta_s: a few nm; G: about 3x; H: the indentation)
         tp = ref["tpcl"]
-        z_off = ref["H"] if dim == "H" else 0.0
+        z_off = ref["base"] if dim == "H" else 0.0
         if dim == "theta_s":
             w = 0.03
         elif dim == "G":
@@ -446,16 +454,27 @@ def fig_compare(ds, nodes, out, dim):
             _zoom(ax1, (tp[0], tp[1] - z_off), w, aspect=0.6)
             ax1.set_aspect("equal", adjustable="box")
         ax1.set_xlabel("r (µm)")
-        ax1.set_ylabel("z − H (µm)" if dim == "H" else "z (µm)")
+        ax1.set_ylabel("z − z_base (µm)" if dim == "H" else "z (µm)")
         ax1.set_title("magnified near the contact line", fontsize=9)
-        if dim == "H":
-            ins = ax0.inset_axes([0.06, 0.06, 0.3, 0.3])
+        if dim == "H":  # third panel: the indentation of Γ_ls below the droplet, in nm
+            ax2 = axes[list(map(id, axes[:, 0])).index(id(ax0)), 2]
+            lo, hi = np.inf, -np.inf
             for i, (c, shp) in enumerate(shapes):
                 r, z = shp["ls"]
-                ins.plot(r, (z - shp["H"]) * 1e3, color=colors(i))
-            ins.set_xlim(0, 0.3 * R)
-            ins.tick_params(labelsize=6)
-            ins.set_title("indentation (nm)", fontsize=6)
+                dz = (z - shp["base"]) * 1e3
+                ax2.plot(r, dz, color=colors(i), label=f"H = {c['H']:g} µm")
+                inside = np.isfinite(dz) & (r <= 0.8 * R)
+                if inside.any():
+                    lo, hi = min(lo, dz[inside].min()), max(hi, dz[inside].max())
+            ax2.axhline(0.0, color="k", ls=":", lw=0.8)
+            ax2.set_xlim(0, 0.8 * R)
+            if np.isfinite(lo):
+                pad = 0.15 * (hi - lo) + 1.0
+                ax2.set_ylim(lo - pad, max(hi, 0.0) + pad)
+            ax2.set_xlabel("r (µm)")
+            ax2.set_ylabel("z − z_base of Γ_ls (nm)")
+            ax2.set_title("indentation below the droplet", fontsize=9)
+            ax2.legend(fontsize=7)
         if dim == "theta_s":
             ax1.set_xlabel("r (µm)")
     fig.tight_layout()

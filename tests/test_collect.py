@@ -253,3 +253,20 @@ def test_figures_draw_every_kind(tmp_path):
         out = tmp_path / "fig" / f"{kind}.png"
         figures.draw(kind, ds, nodes, str(out))
         assert out.stat().st_size > 5000, kind
+
+
+def test_reference_coordinates_order_a_curve_that_is_no_graph_over_r():
+    # a sunk-in lens: near the contact line the deformed Γ_ls runs downwards and bulges outwards
+    t = np.linspace(0.0, 1.0, 200)  # reference: flat interface, contact line at R0 = 1
+    R0, Z0 = 1.0 - t, np.full_like(t, 7.0)
+    phi = np.pi * t
+    r = 1.0 - 0.05 * np.sin(phi) + 0.08 * np.sin(2 * phi) * (t < 0.5) - t * 0.9  # not monotone in r
+    z = 7.0 - 0.3 * np.sin(phi / 2)
+    p = np.random.default_rng(2).permutation(t.size)
+    s = co.s_grid(101, 1.0)
+    rr, zz, length = co.resample_curve("ls", r[p], z[p], s, R0[p], Z0[p])
+    true_len = np.sum(np.hypot(np.diff(r), np.diff(z)))
+    assert length == pytest.approx(true_len, rel=1e-12)
+    assert rr[0] == pytest.approx(r[0]) and zz[-1] == pytest.approx(z[-1])
+    step = np.hypot(np.diff(rr), np.diff(zz))
+    assert step.max() < 3 * length / 100  # continuous, no zig-zag

@@ -20,9 +20,10 @@ result and its optimum relaxation).  Output:
 
 Curves on ``s``: every interface starts at the three-phase contact line (s = 0)
 and ends at s = 1: Γ_al at the apex, Γ_ls on the axis, Γ_as at the outer wall.
-Node order in the solver files is not relied on: Γ_al nodes are sorted by their
-polar angle about the centre of the circle (centred on the axis) fitted to them,
-Γ_ls and Γ_as nodes by radius.  The s grid is s_k = (k/(N−1))**grading, dense at
+Node order in the solver files is not relied on: nodes are sorted in the reference
+configuration (``*_R0, *_Z0``): Γ_ls and Γ_as by radius, Γ_al by the polar angle about
+its lowest point on the axis (without reference coordinates: the deformed nodes, Γ_al by
+the polar angle about the fitted axis-centred circle, Γ_ls and Γ_as by radius).  The s grid is s_k = (k/(N−1))**grading, dense at
 the contact line.  ``s`` is the arc length divided by the interface length
 (``al_length`` …, µm).
 
@@ -107,16 +108,43 @@ def s_grid(points: int = 401, grading: float = 2.0):
     return np.linspace(0.0, 1.0, int(points)) ** float(grading)
 
 
-def order_interface(kind: str, r, z):
-    """Node order from the contact line outwards (see the module docstring)."""
+def order_interface(kind: str, r, z, R0=None, Z0=None):
+    """Node order from the contact line outwards (see the module docstring).
+
+    With the reference coordinates ``R0, Z0`` of the nodes (written by the solver) the order is
+    taken in the reference configuration, where every interface is a simple curve: Γ_ls and
+    Γ_as are flat (ordered by R0), Γ_al is convex (ordered by the polar angle about its lowest
+    point on the axis).  This stays right when the deformed Γ_ls is not a graph over r (a lens
+    sinking in).  Without them, the deformed nodes are ordered: Γ_al by the polar angle about
+    the axis-centred circle fitted to them, Γ_ls and Γ_as by r.
+    """
     import numpy as np
 
     r = np.asarray(r, dtype=float)
     z = np.asarray(z, dtype=float)
     ok = np.isfinite(r) & np.isfinite(z)
+    ref = R0 is not None and Z0 is not None
+    if ref:
+        R0 = np.asarray(R0, dtype=float)
+        Z0 = np.asarray(Z0, dtype=float)
+        ref = R0.shape == r.shape and Z0.shape == z.shape
+        if ref:
+            ok &= np.isfinite(R0) & np.isfinite(Z0)
     r, z = r[ok], z[ok]
     if r.size == 0:
         return r, z
+    if ref:
+        R0, Z0 = R0[ok], Z0[ok]
+        if kind == "al":
+            key = np.arctan2(Z0 - Z0.min(), R0)  # contact line 0, apex pi/2
+        elif kind == "ls":
+            key = -R0
+        elif kind == "as":
+            key = R0
+        else:
+            raise ValueError(f"unknown interface {kind!r}")
+        idx = np.argsort(key, kind="stable")
+        return r[idx], z[idx]
     if kind == "al":
         # circle centred on the axis: r² + z² = 2 z z_c + c (linear least squares)
         A = np.column_stack([2.0 * z, np.ones_like(z)])
@@ -137,11 +165,11 @@ def order_interface(kind: str, r, z):
     return r[idx], z[idx]
 
 
-def resample_curve(kind: str, r, z, s):
+def resample_curve(kind: str, r, z, s, R0=None, Z0=None):
     """(r(s), z(s), length) of an interface on the normalised arc-length grid ``s``."""
     import numpy as np
 
-    r, z = order_interface(kind, r, z)
+    r, z = order_interface(kind, r, z, R0, Z0)
     if r.size < 2:
         nan = np.full(len(s), np.nan)
         return nan, nan.copy(), math.nan
@@ -296,7 +324,7 @@ def build(manifest: dict, read=read_relaxation):
             r, z = rec["curves"].get(f"{k}_r"), rec["curves"].get(f"{k}_z")
             if r is None or z is None:
                 continue
-            rr, zz, length = resample_curve(k, r, z, s)
+            rr, zz, length = resample_curve(k, r, z, s, rec["curves"].get(f"{k}_R0"), rec["curves"].get(f"{k}_Z0"))
             curv[f"{k}_r"][where] = rr
             curv[f"{k}_z"][where] = zz
             lens[k][where] = length

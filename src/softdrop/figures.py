@@ -535,36 +535,45 @@ def fig_intro(ds, nodes, out):
     shapes = [(c, s) for c, s in shapes if s is not None]
     if not shapes:
         return _no_data(out, "no cases")
+    for _, shp in shapes:  # heights above the deformed far-field surface (else above H)
+        shp["base"] = shp["z_far"] if np.isfinite(shp.get("z_far", math.nan)) else shp["H"]
     n = len(shapes)
-    fig = plt.figure(figsize=(4.2 * n, 7.0))
+    fig = plt.figure(figsize=(4.4 * n, 7.0))
     gs = fig.add_gridspec(2, n, height_ratios=[1, 1])
     top = fig.add_subplot(gs[0, :])
-    x0 = 0.0
-    for i, (c, shp) in enumerate(shapes):
-        R = shp["tpcl"][0] if np.isfinite(shp["tpcl"][0]) else 1.0
-        draw_shape(top, shp, origin=(-x0, 0.0), z_offset=shp["H"], tpcl=False)
+    radii = [s["tpcl"][0] if np.isfinite(s["tpcl"][0]) else 1.0 for _, s in shapes]
+    gap = 0.8
+    x, xs = 0.0, []
+    for i, R in enumerate(radii):
+        if i:
+            x += radii[i - 1] + gap + R
+        xs.append(x)
+    for (c, shp), x0, R in zip(shapes, xs, radii):
+        draw_shape(top, shp, origin=(-x0, 0.0), z_offset=shp["base"], tpcl=False)
         top.text(x0, -0.35, f"R ≈ {R * 1e3:.3g} nm" if R < 1 else f"R ≈ {R:.3g} µm", ha="center", fontsize=8)
-        x0 += 2 * R + 1.0
     undeformed(top, 0.0)
-    top.set_xlim(-shapes[0][1]["tpcl"][0] - 0.5, -shapes[0][1]["tpcl"][0] - 0.5 + max(x0, 6.0) + 0.5)
-    top.set_ylim(-0.6, 2.4)
+    top.set_xlim(-radii[0] - 0.5, xs[-1] + radii[-1] + 0.5)
+    top.set_ylim(-0.6, max(2.4, 1.1 * max(np.nanmax(s["al"][1]) - s["base"] for _, s in shapes)))
     top.set_aspect("equal")
     top.set_xlabel("r (µm)")
-    top.set_ylabel("z − H (µm)")
+    top.set_ylabel("z − z_base (µm)")
     top.set_title("all droplets at the same scale (µm)", fontsize=9)
-    for i, (c, shp) in enumerate(shapes):
+    for i, ((c, shp), R) in enumerate(zip(shapes, radii)):
         ax = fig.add_subplot(gs[1, i])
-        R = shp["tpcl"][0] if np.isfinite(shp["tpcl"][0]) else 1.0
         unit, sc = ("nm", 1e3) if R < 0.5 else ("µm", 1.0)
-        draw_shape(ax, shp, scale=sc, origin=(0.0, shp["H"]))
+        draw_shape(ax, shp, scale=sc, origin=(0.0, shp["base"]))
         undeformed(ax, 0.0)
-        hmax = (np.nanmax(shp["al"][1]) - shp["H"]) * sc
+        zs = np.concatenate([shp[k][1][np.isfinite(shp[k][1]) & (np.abs(shp[k][0]) <= 1.5 * R)]
+                             for k in ("al", "ls", "as")])
+        lo, hi = ((zs.min() - shp["base"]) * sc, (zs.max() - shp["base"]) * sc) if zs.size else (-1.0, 1.0)
+        pad = 0.15 * (hi - lo) + 1e-3 * sc
         ax.set_xlim(-1.5 * R * sc, 1.5 * R * sc)
-        ax.set_ylim(-0.6 * hmax - 0.1 * R * sc, 1.2 * hmax)
+        ax.set_ylim(min(lo, 0.0) - pad, hi + pad)
         ax.set_aspect("equal")
         ax.set_xlabel(f"r ({unit})")
-        ax.set_ylabel(f"z − H ({unit})")
-        ax.set_title(f"{c['substrate']}, V = {c['volume']:.3g} µm³", fontsize=9)
+        ax.set_ylabel(f"z − z_base ({unit})")
+        note = f" ({shp['note']})" if shp["note"] else ""
+        ax.set_title(f"{c['substrate']}, V = {c['volume']:.3g} µm³, R ≈ {R * sc:.3g} {unit}{note}", fontsize=9)
     fig.tight_layout()
     _finish(fig, out)
     plt.close(fig)

@@ -210,36 +210,61 @@ class Relaxation:
     def _objective(self) -> float:
         return self.model.incremental_value()
 
-    def _newton(self) -> int:
-        """Minimise Φ_τ from the current u. Returns the number of Newton iterations."""
-        s = self.settings
-        model = self.model
-        x = model.u.x.petsc_vec
+    def _newton_direction(self, shift: float = 0.0) -> float:
+        """Solve (H + σM) δ = −g at the current u into ``self.du``; returns the slope gᵀδ.
+
+        H is the Hessian of Φ_τ (sparse forms + the rank-one liquid volume term), M the
+        dissipation metric and σ ≥ 0 an extra viscosity for indefinite systems.
+        """
         res = self.result
+        t0 = time.perf_counter()
+        b = self._assemble_residual()
+        self._assemble_jacobian()
+        if shift > 0:
+            self.A.axpy(shift, self.M, structure=PETSc.Mat.Structure.SUBSET_NONZERO_PATTERN)
+        t1 = time.perf_counter()
+        try:
+            self._solve(b, self.du)
+        except PETSc.Error as err:
+            self._reset_linear_solver()
+            raise NewtonFailure(f"linear solver failed ({str(err).splitlines()[0]})") from None
+        self.du.scale(-1.0)
+        res.time_assembly += t1 - t0
+        res.time_linear_solve += time.perf_counter() - t1
+        res.n_newton += 1
+        return b.dot(self.du)
+
+    def _line_search(self, phi: float, slope: float) -> tuple[float, float]:
+        """Backtracking (Armijo) along ``self.du`` on Φ_τ from Φ_τ(u) = ``phi``; updates u and
+        returns (α, Φ_τ(u + αδ)). A slack of a few ulps of |Φ| keeps the test meaningful when
+        the decrease reaches round-off."""
+        s, model = self.settings, self.model
+        x = model.u.x.petsc_vec
+        t0 = time.perf_counter()
+        alpha, slack = 1.0, 1e-14 * (abs(phi) + self.energy_scale)
+        for _ in range(s.max_backtracks):
+            x.axpy(alpha, self.du)
+            model.u.x.scatter_forward()
+            phi_new = self._objective()
+            if math.isfinite(phi_new) and phi_new <= phi + s.armijo * alpha * slope + slack:
+                self.result.time_line_search += time.perf_counter() - t0
+                return alpha, phi_new
+            x.axpy(-alpha, self.du)
+            model.u.x.scatter_forward()
+            alpha *= 0.5
+        raise NewtonFailure("line search failed")
+
+    def _newton(self) -> int:
+        """Minimise Φ_τ from the current u (scheme ``minimising``). Returns the iterations."""
+        s = self.settings
         phi = self._objective()
-        tol = self._energy_tolerance(phi)
         if not math.isfinite(phi):
             raise NewtonFailure("non-finite energy at the initial guess")
-        tau = float(model.tau.value)
+        tol = self._energy_tolerance(phi)
+        tau = float(self.model.tau.value)
         shift = 0.0
         for it in range(1, s.newton_max_iterations + 1):
-            t0 = time.perf_counter()
-            b = self._assemble_residual()
-            self._assemble_jacobian()
-            if shift > 0:
-                self.A.axpy(shift, self.M, structure=PETSc.Mat.Structure.SUBSET_NONZERO_PATTERN)
-            t1 = time.perf_counter()
-            try:
-                self._solve(b, self.du)
-            except PETSc.Error as err:
-                self._reset_linear_solver()
-                raise NewtonFailure(f"linear solver failed ({str(err).splitlines()[0]})") from None
-            self.du.scale(-1.0)
-            t2 = time.perf_counter()
-            res.time_assembly += t1 - t0
-            res.time_linear_solve += t2 - t1
-            res.n_newton += 1
-            slope = b.dot(self.du)  # gᵀδ = −λ²
+            slope = self._newton_direction(shift)  # gᵀδ = −λ²
             if not math.isfinite(slope) or slope >= 0:
                 # Indefinite Hessian of Φ_τ (surface tension and the shear-free liquid make F
                 # non-convex): add σ·M, the dissipation metric, i.e. take this one direction
@@ -249,75 +274,28 @@ class Relaxation:
                     raise NewtonFailure("Newton direction is not a descent direction")
                 continue
             shift = shift / 4 if shift > 1e-2 / tau else 0.0
-            # Backtracking line search on Φ_τ (Armijo). A slack of a few ulps of |Φ| keeps the
-            # test meaningful when the decrease reaches round-off.
-            alpha, slack = 1.0, 1e-14 * (abs(phi) + self.energy_scale)
-            for _ in range(s.max_backtracks):
-                x.axpy(alpha, self.du)
-                model.u.x.scatter_forward()
-                phi_new = self._objective()
-                if math.isfinite(phi_new) and phi_new <= phi + s.armijo * alpha * slope + slack:
-                    break
-                x.axpy(-alpha, self.du)
-                model.u.x.scatter_forward()
-                alpha *= 0.5
-            else:
-                raise NewtonFailure("line search failed")
-            res.time_line_search += time.perf_counter() - t2
-            phi = phi_new
+            alpha, phi = self._line_search(phi, slope)
             if -slope / 2 <= tol and alpha == 1.0:
                 return it
         raise NewtonFailure(f"no convergence in {s.newton_max_iterations} Newton iterations")
 
     def _linearised_step(self) -> float:
-        """One Newton iteration of Φ_τ from u_n with line search. Returns the ratio of the actual
-        energy decrease to the decrease predicted by the quadratic model of F."""
-        s, model, res = self.settings, self.model, self.result
-        x = model.u.x.petsc_vec
-        tau = float(model.tau.value)
-        energy = model.relative_energy()
-        t0 = time.perf_counter()
-        b = self._assemble_residual()
-        self._assemble_jacobian()
-        t1 = time.perf_counter()
-        try:
-            self._solve(b, self.du)
-        except PETSc.Error as err:
-            self._reset_linear_solver()
-            raise NewtonFailure(f"linear solver failed ({str(err).splitlines()[0]})") from None
-        self.du.scale(-1.0)
-        t2 = time.perf_counter()
-        res.time_assembly += t1 - t0
-        res.time_linear_solve += t2 - t1
-        res.n_newton += 1
-        slope = b.dot(self.du)
+        """One Newton iteration of Φ_τ from u_n with line search (scheme ``linearised``).
+        Returns the ratio of the actual energy decrease to the one predicted by F's quadratic
+        model, −gᵀδ − ½δᵀHδ = −½gᵀδ + ½δᵀMδ/τ (using (H + M/τ)δ = −g)."""
+        model = self.model
+        energy = model.relative_energy()  # = Φ_τ(u_n)
+        slope = self._newton_direction()
         if not math.isfinite(slope) or slope >= 0:
             raise NewtonFailure("Newton direction is not a descent direction")
-        # δᵀMδ/τ from (H + M/τ)δ = −g is not at hand without another product; the predicted
-        # decrease of F's quadratic model is −gᵀδ − ½δᵀHδ = −½gᵀδ + ½δᵀMδ/τ ≥ −½gᵀδ.
         self.M.mult(self.du, self.y)
-        metric = self.du.dot(self.y) / tau
-        predicted = -0.5 * slope + 0.5 * metric
-        phi0 = energy  # Φ_τ(u_n) = F(u_n)
-        alpha, slack = 1.0, 1e-14 * (abs(phi0) + self.energy_scale)
-        for _ in range(s.max_backtracks):
-            x.axpy(alpha, self.du)
-            model.u.x.scatter_forward()
-            phi = self._objective()
-            if math.isfinite(phi) and phi <= phi0 + s.armijo * alpha * slope + slack:
-                break
-            x.axpy(-alpha, self.du)
-            model.u.x.scatter_forward()
-            alpha *= 0.5
-        else:
-            raise NewtonFailure("line search failed")
-        res.time_line_search += time.perf_counter() - t2
-        actual = energy - model.relative_energy()
+        predicted = 0.5 * (self.du.dot(self.y) / float(model.tau.value) - slope)
+        alpha, _ = self._line_search(energy, slope)
         if alpha < 1.0:
             return -1.0
         if predicted <= self._energy_tolerance(energy):
             return 1.0  # the model is exact to round-off: nothing left to judge it by
-        return actual / predicted
+        return (energy - model.relative_energy()) / predicted
 
     def _energy_tolerance(self, energy: float) -> float:
         """``energy_tol``·E₀, but never below the round-off of an energy of size |energy|

@@ -112,7 +112,7 @@ def test_jacobian_matches_finite_difference_of_residual(energy):
     fem_petsc.set_bc(x, model.bcs)
     model.u.x.scatter_forward()
     model.tau.value = 0.3
-    model.mean_dilatation.value = 0.999
+    model.mean_strain.value = -1e-3
     b0 = relaxation._assemble_residual().copy()
     relaxation._assemble_jacobian()
     d = x.duplicate()

@@ -33,16 +33,23 @@ then creeps for hundreds of steps while Γ_al slowly loses area (measured: the e
 falling by ~1e-3 fJ per 20 steps on the coarse mesh, accelerating). With the global form V is
 integrated exactly (degree 4 is exact for det F · r of a P2 map on straight triangles), the
 interior liquid nodes carry no energy at all and follow the interfaces through the
-dissipation — and, against element collapse at the contact line, a mesh-quality term
-k_m/2 (J − J̄)² in the liquid, with J̄ = V/V⁰ of the previous step. It vanishes for every
-uniform-pressure state, i.e. at every stationary state of the paper's energy, so it steers
-the interior nodes without changing what the flow converges to. The global term's Hessian
+dissipation — and, against element collapse at the contact line, two mesh-quality terms:
+k_m/2 (J − J̄)² in the liquid and k_s (s − 1 − ln s) on Γ_al (s = (1 + σ)/(1 + σ̄), σ = |cof F N| − 1),
+with the means J̄ and σ̄ of the previous step. They vanish wherever the liquid's map from its reference is
+uniform in volume and in surface area — a reparametrisation of the liquid that costs the
+paper's energy nothing — so they steer the liquid's nodes without changing what the flow
+converges to in the continuum. On a mesh they act like a mesh dependence and are reported as
+``energy_mesh``: on the reference case (default mesh) 9e-5 fJ, and adding the surface term moved
+the energy by 1.5e-4 fJ, the apparent angle by 0.010° and the indentation by 0.004 nm — less
+than the default-to-fine mesh differences (1.3e-3 fJ, 0.012°, 0.05 nm). The global term's Hessian
 has the dense rank-one part (K/V⁰) g gᵀ, g = ∂V/∂u, which
 :class:`softdrop.relax.Relaxation` applies by the Sherman–Morrison formula.
 
-Energies are assembled *relative to the reference configuration* (each surface integrand is
-γ(|cof F N| − 1)), so that the objective seen by Newton's line search is O(droplet energy)
-instead of being dominated by γ_as π L² — the full energy adds the constant Σ γ_ij |Γ⁰_ij|.
+Energies are assembled *relative to the far-field state* u₀ (undeformed interfaces, substrate
+uniformly compressed as by the literal energy alone): each surface integrand is
+γ(|cof F N| − 1) and each substrate density W(F) − W(F₀), so that the objective seen by Newton's
+line search is O(droplet energy) instead of being dominated by γ_as π L² or by the
+pre-compression; the full energy adds the constants Σ γ_ij |Γ⁰_ij| + W(F₀)|Ω⁰_s|.
 
 Units: µm, kPa, mN/m → fJ.
 """
@@ -82,6 +89,15 @@ CELL_QUADRATURE_DEGREE = 2
 #: of 53°); too weak (γ_al/r_x) and the liquid elements at the contact line collapse on the
 #: default mesh (line search failures down to τ_min).
 LIQUID_MESH_MODULUS = 1.0
+#: k_s of the liquid–air surface mesh-quality term k_s (s − 1 − ln s), s = (1 + σ)/(1 + σ̄), in
+#: units of γ_al. Without it the nodes of Γ_al bunch up where a strongly deforming droplet (a
+#: 13 nm lens, G/16) compresses its surface: segments shrank to 6e-5 of their reference length,
+#: |cof F N| → 0 made the energy non-smooth and the line search failed down to τ_min. The
+#: logarithmic barrier stops that collapse while staying weak (≈ k_s (s − 1)²/2) for the
+#: moderate bunching that refines the contact line by itself. Measured (default mesh): k_s = 0.01
+#: leaves the rigid-substrate flow from the half ellipse stuck in collapsed Γ_al elements;
+#: 0.1 converges every case tried (rigid ellipse → cap, reference, 13 nm lens, G/16).
+LIQUID_SURFACE_MESH_MODULUS = 0.1
 #: The deformed liquid volume ∫ det F 2πr dx: det F · r is a polynomial of degree 4 for a P2
 #: map on straight triangles, integrated exactly by a degree-4 rule. Kept in forms of its own
 #: (the FFCx mixed-degree issue above).
@@ -129,13 +145,22 @@ def axisymmetric_gradient(u, r):
     )
 
 
-def deformation_gradient(u, r):
-    return ufl.Identity(3) + axisymmetric_gradient(u, r)
+# The kinematic quantities below are written in the displacement gradient H = F − I without
+# cancellation: J − 1, tr(FᵀF) − 3 and |cof(F) N| − 1 are all O(H), while forming them from F
+# loses ~1e-16 of O(1) per quadrature point — times G or K and |Ω_s| ≈ 1e4 µm³ that is an energy
+# noise of ~1e-9 fJ, above what a 13 nm droplet's stationarity test must resolve.
 
 
-def area_stretch(F, N):
-    """|cof(F) N|: ratio of deformed to reference area for a surface with unit normal N."""
-    return ufl.sqrt(ufl.inner(ufl.cofac(F) * N, ufl.cofac(F) * N))
+def dilatation(H):
+    """J − 1 = det(I + H) − 1 = tr H + ½(tr² H − tr H²) + det H."""
+    return ufl.tr(H) + (ufl.tr(H) ** 2 - ufl.tr(H * H)) / 2 + ufl.det(H)
+
+
+def area_stretch_minus_one(H, N):
+    """|cof(F) N| − 1 for F = I + H and a surface with unit normal N (deformed over reference
+    area, minus one), using cof(I + H) = (1 + tr H) I − Hᵀ + cof H."""
+    d = ufl.tr(H) * N - H.T * N + ufl.cofac(H) * N
+    return (2 * ufl.dot(N, d) + ufl.dot(d, d)) / (ufl.sqrt(ufl.dot(N + d, N + d)) + 1)
 
 
 def smallest_cell_size(mesh) -> float:
@@ -195,32 +220,54 @@ class DropletModel:
         N = ufl.as_vector([n2[0], 0, n2[1]])
 
         u = self.u
-        F = deformation_gradient(u, r)
-        J = ufl.det(F)
-        self.F, self.J = F, J
+        Hu = axisymmetric_gradient(u, r)
+        F = ufl.Identity(3) + Hu
+        dJ = dilatation(Hu)
+        self.F, self.J = F, 1 + dJ
         G, K = params.G, params.K
         gam = params.tensions
-        I1 = ufl.tr(F.T * F)
+
+        # Substrate densities relative to the far-field state F₀ = I + H₀, H₀ = (λ − 1) e_z⊗e_z
+        # (:meth:`uniform_compression`), subtracted exactly inside the integrand, so that the
+        # assembled energy carries no large constant (with G = 1e6 kPa the literal energy's
+        # pre-compression alone is ~5e6 fJ). With H' = H − H₀:
+        #   tr(FᵀF) − tr(F₀ᵀF₀) = 2 tr H' + H' : (H' + 2 H₀),
+        #   (J − 1)² − (λ − 1)² = (dJ − (λ − 1)) (dJ + (λ − 1)).
+        lam = self.uniform_compression()
+        H0 = ufl.as_matrix([[0, 0, 0], [0, 0, 0], [0, 0, lam - 1]])
+        Hp = Hu - H0
+        I1_change = 2 * ufl.tr(Hp) + ufl.inner(Hp, Hp + 2 * H0)
         if params.energy == "paper":
-            W_el = G / 2 * (I1 - 3)
-        else:
-            W_el = G / 2 * (I1 - 3 - 2 * ufl.ln(J))
-        W_vol = K / 2 * (J - 1) ** 2
-        self.mean_dilatation = fem.Constant(mesh, 1.0)  # J̄ = V/V⁰ of the previous step
+            W_el = G / 2 * I1_change
+        else:  # λ = 1, H₀ = 0
+            W_el = G / 2 * (I1_change - 2 * ufl.ln(1 + dJ))
+        W_vol = K / 2 * (dJ - (lam - 1)) * (dJ + (lam - 1))
+        self.far_field_density = {
+            "elastic": G / 2 * (lam**2 - 1) if params.energy == "paper" else 0.0,
+            "volumetric": K / 2 * (lam - 1) ** 2,
+        }
+        # Mesh-quality terms of the liquid (module docstring): k_m/2 (J − J̄)² in Ω_ℓ and
+        # k_s (s − 1 − ln s) on Γ_al, s = (1 + σ)/(1 + σ̄), σ = |cof F N| − 1, with the previous
+        # step's means J̄ and σ̄.
+        self.mean_strain = fem.Constant(mesh, 0.0)  # J̄ − 1 = V/V⁰ − 1
+        self.mean_surface_strain = fem.Constant(mesh, 0.0)  # σ̄ = |Γ_al|/|Γ⁰_al| − 1
         self.h_min = smallest_cell_size(mesh)
-        W_mesh = LIQUID_MESH_MODULUS * gam.gamma_al / self.h_min / 2 * (J - self.mean_dilatation) ** 2
+        sigma_al = area_stretch_minus_one(Hu, N)
+        W_mesh = LIQUID_MESH_MODULUS * gam.gamma_al / self.h_min / 2 * (dJ - self.mean_strain) ** 2
+        ds_ratio = (sigma_al - self.mean_surface_strain) / (1 + self.mean_surface_strain)  # s − 1
+        W_surface_mesh = LIQUID_SURFACE_MESH_MODULUS * gam.gamma_al * (ds_ratio - ufl.ln(1 + ds_ratio))
 
         # Γ_ls is an interior facet. u is continuous across it and cof(F) N = (F t) × (F e_θ)
         # involves only derivatives along the interface, so both sides give the same value.
-        stretch_ls = area_stretch(F("+"), N("+"))
-
         self.energy_forms_ufl = {
             "elastic": W_el * two_pi_r * dx(SUBSTRATE),
-            "volumetric": W_vol * two_pi_r * dx(SUBSTRATE) + W_mesh * two_pi_r * dx(LIQUID),
-            "as": gam.gamma_as * (area_stretch(F, N) - 1) * two_pi_r * ds(GAMMA_AS),
-            "al": gam.gamma_al * (area_stretch(F, N) - 1) * two_pi_r * ds(GAMMA_AL),
-            "ls": gam.gamma_ls * (stretch_ls - 1) * two_pi_r("+") * dS(GAMMA_LS),
+            "volumetric": W_vol * two_pi_r * dx(SUBSTRATE),
+            "as": gam.gamma_as * area_stretch_minus_one(Hu, N) * two_pi_r * ds(GAMMA_AS),
+            "al": gam.gamma_al * sigma_al * two_pi_r * ds(GAMMA_AL),
+            "ls": gam.gamma_ls * area_stretch_minus_one(Hu("+"), N("+")) * two_pi_r("+") * dS(GAMMA_LS),
+            "mesh": W_mesh * two_pi_r * dx(LIQUID) + W_surface_mesh * two_pi_r * ds(GAMMA_AL),
         }
+        self.surface_strain_form = fem.form(sigma_al * two_pi_r * ds(GAMMA_AL))
         energy = sum(self.energy_forms_ufl.values())
 
         # Kelvin–Voigt dissipation with graded viscosity.
@@ -238,7 +285,6 @@ class DropletModel:
         self.metric_ufl = ufl.derivative(ufl.derivative(dissipation_density * dx, u, v), u, du)
         self.residual_ufl = ufl.derivative(self.incremental_ufl, u, v)
         self.jacobian_ufl = ufl.derivative(self.residual_ufl, u, du)
-        self.energy_residual_ufl = ufl.derivative(energy, u, v)
 
         self.energy_forms = {k: fem.form(f) for k, f in self.energy_forms_ufl.items()}
         self.incremental = fem.form(self.incremental_ufl)
@@ -251,11 +297,11 @@ class DropletModel:
         dx_exact = ufl.Measure(
             "dx", domain=mesh, subdomain_data=self.cell_tags, metadata={"quadrature_degree": VOLUME_QUADRATURE_DEGREE}
         )
-        volume_ufl = J * two_pi_r * dx_exact(LIQUID)
-        self.volume = fem.form(volume_ufl)
-        self.volume_gradient = fem.form(ufl.derivative(volume_ufl, u, v))
-        self.volume_hessian = fem.form(ufl.derivative(ufl.derivative(volume_ufl, u, v), u, du))
-        self.reference_volume = self._assemble(self.volume)  # V⁰ (= V after the mesh correction)
+        volume_change_ufl = dJ * two_pi_r * dx_exact(LIQUID)  # V − V⁰
+        self.volume_change = fem.form(volume_change_ufl)
+        self.volume_gradient = fem.form(ufl.derivative(volume_change_ufl, u, v))
+        self.volume_hessian = fem.form(ufl.derivative(ufl.derivative(volume_change_ufl, u, v), u, du))
+        self.reference_volume = self._assemble(fem.form(two_pi_r * dx_exact(LIQUID)))  # V⁰ (= V after the mesh correction)
 
         # Reference interface areas |Γ⁰_ij| (µm²) for the full energies.
         self.reference_areas = {
@@ -263,6 +309,7 @@ class DropletModel:
             "al": self._assemble(fem.form(two_pi_r * ds(GAMMA_AL))),
             "ls": self._assemble(fem.form(two_pi_r("+") * dS(GAMMA_LS))),
         }
+        self.substrate_volume = self._assemble(fem.form(two_pi_r * dx(SUBSTRATE)))
 
     # -- helpers ---------------------------------------------------------------------------
     def _assemble(self, form) -> float:
@@ -301,14 +348,21 @@ class DropletModel:
 
     def liquid_volume(self) -> float:
         """Deformed liquid volume V (µm³)."""
-        return self._assemble(self.volume)
+        return self.reference_volume + self._assemble(self.volume_change)
 
-    def liquid_volumetric(self, volume: float | None = None) -> tuple[float, float]:
+    def liquid_strain(self) -> float:
+        """V/V⁰ − 1, assembled without cancellation."""
+        return self._assemble(self.volume_change) / self.reference_volume
+
+    def surface_strain(self) -> float:
+        """|Γ_al|/|Γ⁰_al| − 1."""
+        return self._assemble(self.surface_strain_form) / self.reference_areas["al"]
+
+    def liquid_volumetric(self) -> tuple[float, float]:
         """(E_vol,ℓ, p) with E_vol,ℓ = K V⁰/2 (V/V⁰ − 1)² (fJ) and p = dE/dV = K (V/V⁰ − 1)
         (kPa; minus the liquid's pressure excess over the reference state)."""
-        V0, K = self.reference_volume, self.params.K
-        strain = (self.liquid_volume() if volume is None else volume) / V0 - 1
-        return K * V0 / 2 * strain**2, K * strain
+        strain = self.liquid_strain()
+        return self.params.K * self.reference_volume / 2 * strain**2, self.params.K * strain
 
     def energy_parts(self) -> dict[str, float]:
         """Energy components of the current state (fJ, full 2π): elastic, volumetric (substrate
@@ -316,18 +370,22 @@ class DropletModel:
         areas)."""
         parts = {k: self._assemble(f) for k, f in self.energy_forms.items()}
         parts["volumetric"] += self.liquid_volumetric()[0]
+        for key, density in self.far_field_density.items():
+            parts[key] += density * self.substrate_volume
         for key, area in self.reference_areas.items():
             parts[key] += getattr(self.params.tensions, f"gamma_{key}") * area
         return parts
 
     def relative_energy(self) -> float:
-        """F(u) − F(0) (fJ), assembled without the dominant constant Σ γ_ij |Γ⁰_ij|."""
+        """F(u) − F(u₀) (fJ), with u₀ the far-field state (undeformed interfaces, uniformly
+        compressed substrate), assembled without the constants Σ γ_ij |Γ⁰_ij| + W(F₀)|Ω⁰_s|."""
         return sum(self._assemble(f) for f in self.energy_forms.values()) + self.liquid_volumetric()[0]
 
     def reference_energy(self) -> float:
-        """F(0) = Σ γ_ij |Γ⁰_ij| (fJ)."""
-        return sum(getattr(self.params.tensions, f"gamma_{k}") * a for k, a in self.reference_areas.items())
+        """F(u₀) = Σ γ_ij |Γ⁰_ij| + W(F₀)|Ω⁰_s| (fJ)."""
+        surfaces = sum(getattr(self.params.tensions, f"gamma_{k}") * a for k, a in self.reference_areas.items())
+        return surfaces + sum(self.far_field_density.values()) * self.substrate_volume
 
     def incremental_value(self) -> float:
-        """Φ_τ(u) − F(0) (fJ)."""
+        """Φ_τ(u) − F(u₀) (fJ)."""
         return self._assemble(self.incremental) + self.liquid_volumetric()[0]

@@ -16,10 +16,11 @@ import xarray as xr
 SCALARS: dict[str, tuple[str, str]] = {
     "energy": ("fJ", "free energy of the stationary state (full 2π)"),
     "energy_elastic": ("fJ", "neo-Hookean elastic energy of the substrate"),
-    "energy_volumetric": ("fJ", "volumetric energy K/2 (J - 1)^2 of substrate and liquid"),
+    "energy_volumetric": ("fJ", "volumetric energy: K/2 (J - 1)^2 of the substrate and K V0/2 (V/V0 - 1)^2 of the liquid"),
     "energy_as": ("fJ", "air-substrate interface energy"),
     "energy_al": ("fJ", "air-liquid interface energy"),
     "energy_ls": ("fJ", "liquid-substrate interface energy"),
+    "energy_mesh": ("fJ", "liquid mesh-quality terms (zero for a uniform map of the liquid; included in energy)"),
     "tpcl_r": ("um", "radius of the three-phase contact line"),
     "tpcl_z": ("um", "height of the three-phase contact line"),
     "far_field_z": ("um", "height of the deformed substrate surface at the outer wall"),

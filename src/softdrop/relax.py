@@ -339,7 +339,8 @@ class Relaxation:
                 x.axpy(tau / tau_last, current - previous)
                 model.u.x.scatter_forward()
             model.tau.value = tau
-            model.mean_dilatation.value = model.liquid_volume() / model.reference_volume
+            model.mean_strain.value = model.liquid_strain()
+            model.mean_surface_strain.value = model.surface_strain()
             reason, newton_its, ratio = "accepted", 0, 1.0
             n_before = res.n_newton
             try:

@@ -17,7 +17,10 @@ $(STAMP): pyproject.toml
 venv: $(STAMP)
 
 run: $(STAMP)
-	$(VENV)/bin/softdrop relax --substrate SG186 --volume 0.85 --rx 1.0 --resolution default --out results/reference/case.nc
+	$(VENV)/bin/snakemake --profile workflow/profiles/default
+	$(VENV)/bin/snakemake --profile workflow/profiles/default --report results/report.html
+	@echo "datasets: $$(ls results/*/*.nc | tr '\n' ' ')"
+	@echo "figures:  results/<study>/figures/*.png; report: results/report.html"
 
 test: $(STAMP)
 	$(VENV)/bin/python -m pytest

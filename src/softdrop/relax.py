@@ -339,8 +339,12 @@ class Relaxation:
                 x.axpy(tau / tau_last, current - previous)
                 model.u.x.scatter_forward()
             model.tau.value = tau
+            # Re-target the liquid's mesh-quality terms to the current means (this lowers the
+            # quadratic one, J̄ being its optimal constant) and take the energy of u_n with them:
+            # the descent test compares one functional.
             model.mean_strain.value = model.liquid_strain()
             model.mean_surface_strain.value = model.surface_strain()
+            energy = model.relative_energy()
             reason, newton_its, ratio = "accepted", 0, 1.0
             n_before = res.n_newton
             try:

@@ -334,10 +334,6 @@ class Relaxation:
             step += 1
             model.u_old.x.array[:] = model.u.x.array
             current = x.copy()
-            if have_previous and tau_last is not None and s.scheme == "minimising":
-                # Linear extrapolation in pseudo-time of the last two accepted states.
-                x.axpy(tau / tau_last, current - previous)
-                model.u.x.scatter_forward()
             model.tau.value = tau
             # Re-target the liquid's mesh-quality terms to the current means (this lowers the
             # quadratic one, J̄ being its optimal constant) and take the energy of u_n with them:
@@ -345,6 +341,10 @@ class Relaxation:
             model.mean_strain.value = model.liquid_strain()
             model.mean_surface_strain.value = model.surface_strain()
             energy = model.relative_energy()
+            if have_previous and tau_last is not None and s.scheme == "minimising":
+                # Linear extrapolation in pseudo-time of the last two accepted states.
+                x.axpy(tau / tau_last, current - previous)
+                model.u.x.scatter_forward()
             reason, newton_its, ratio = "accepted", 0, 1.0
             n_before = res.n_newton
             try:

@@ -1,6 +1,6 @@
 """Regression test for the trends of the paper that docs/reproduction.md reproduces.
 
-Real relaxations on `coarse` meshes (five SG186 droplets, well under a minute on one core):
+Real relaxations on `coarse` meshes (five SG186 droplets, ≈ 3 s on one idle core):
 
 * smaller droplet -> larger *relative* indentation (indentation / TPCL radius): the transition
   from the moderately soft regime towards the soft (lens) limit as R approaches λ_c = 80 nm;
@@ -30,11 +30,11 @@ CASES = {
     "H5": ("SG186", 0.85, 1.0, {"H": 5.0}),
     "H10": ("SG186", 0.85, 1.0, {"H": 10.0}),
 }
-#: smallest ratio of relative indentations small / reference (measured ≈ 2.3 on coarse meshes)
+#: smallest ratio of relative indentations small / reference (measured 2.99 on coarse meshes)
 MIN_SMALL_RATIO = 1.3
-#: smallest ratio soft / reference of indentation and elevation (measured ≈ 3-4)
+#: smallest ratio soft / reference of indentation and elevation (measured 3.48 and 2.09)
 MIN_SOFT_RATIO = 1.5
-#: largest relative change of indentation and elevation between H = 5 and 10 µm (measured < 2 %)
+#: largest relative change of indentation and elevation between H = 5 and 10 µm (measured 0.3 %, 0.7 %)
 MAX_H_CHANGE = 0.10
 
 

@@ -44,6 +44,8 @@ import math
 import os
 import sys
 
+from softdrop.output import SCALARS
+
 INTERFACES = ("al", "ls", "as")
 INTERFACE_NAMES = {"al": "liquid-air interface Gamma_al", "ls": "liquid-substrate interface Gamma_ls",
                    "as": "substrate-air interface Gamma_as"}
@@ -59,27 +61,13 @@ INPUT_VARIABLES = {
     "gamma_ls": ("mN/m", "liquid-substrate surface tension gamma_ls"),
 }
 
-#: fallback CF attributes of the solver's scalars (used when a file lacks them)
-SCALAR_ATTRS = {
-    "energy": ("fJ", "total free energy (full 2 pi)"),
-    "energy_elastic": ("fJ", "elastic energy of the substrate"),
-    "energy_volumetric": ("fJ", "volumetric (bulk) energy"),
-    "energy_as": ("fJ", "surface energy of Gamma_as"),
-    "energy_al": ("fJ", "surface energy of Gamma_al"),
-    "energy_ls": ("fJ", "surface energy of Gamma_ls"),
-    "tpcl_r": ("µm", "radius of the three-phase contact line"),
-    "tpcl_z": ("µm", "height of the three-phase contact line"),
-    "tpcl_elevation": ("µm", "contact-line elevation above the far-field substrate surface"),
-    "indentation": ("µm", "indentation of the substrate below the droplet centre"),
-    "contact_angle": ("degree", "apparent contact angle"),
-    "solid_angle": ("degree", "solid opening angle at the contact line"),
-    "volume_error": ("1", "relative droplet volume error"),
-    "stretch_radius": ("µm", "radius around the contact line with stretch > 1.1"),
-    "converged": ("1", "relaxation reached a stationary state (1) or not (0)"),
-    "n_steps": ("1", "accepted pseudo-time steps"),
-    "n_newton": ("1", "Newton iterations"),
-    "wall_time": ("s", "wall time of the relaxation"),
-}
+#: the solver's contract scalars, always present in a study dataset (NaN where no relaxation
+#: produced them); their CF attributes come from the per-case output, softdrop.output.SCALARS
+SCALAR_ATTRS = {name: SCALARS[name] for name in (
+    "energy", "energy_elastic", "energy_volumetric", "energy_as", "energy_al", "energy_ls",
+    "tpcl_r", "tpcl_z", "tpcl_elevation", "indentation", "contact_angle", "solid_angle",
+    "volume_error", "stretch_radius", "converged", "n_steps", "n_newton", "wall_time",
+)}
 
 #: optional stretch field near the contact line (1-d, one dim, e.g. ``stretch_point``),
 #: kept for the optimised shapes in the companion file as opt_stretch_r/_z/opt_stretch

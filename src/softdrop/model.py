@@ -205,7 +205,6 @@ class DropletModel:
 
         x = ufl.SpatialCoordinate(mesh)
         r = x[0]
-        self.r = r
         two_pi_r = 2 * np.pi * r
         dx = ufl.Measure(
             "dx", domain=mesh, subdomain_data=self.cell_tags, metadata={"quadrature_degree": CELL_QUADRATURE_DEGREE}
@@ -274,8 +273,7 @@ class DropletModel:
         rx, H = geometry.contact_point
         ell = 0.1 * geometry.rx if viscosity_length is None else viscosity_length
         rho = ufl.sqrt((x[0] - rx) ** 2 + (x[1] - H) ** 2)
-        self.mu0 = gam.gamma_al / geometry.rx
-        mu = self.mu0 * (1 + ell / rho)
+        mu = gam.gamma_al / geometry.rx * (1 + ell / rho)  # μ₀ = γ_al/r_x
         grad_w = axisymmetric_gradient(u - self.u_old, r)
         dissipation_density = mu / 2 * ufl.inner(grad_w, grad_w) * two_pi_r
         self.incremental_ufl = energy + dissipation_density / self.tau * dx

@@ -9,8 +9,6 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-import numpy as np
-import xarray as xr
 
 #: name -> (units, long_name) of the scalar variables.
 SCALARS: dict[str, tuple[str, str]] = {
@@ -46,6 +44,9 @@ CURVES = {"al": "air-liquid interface", "ls": "liquid-substrate interface", "as"
 
 def relaxation_dataset(values: dict, curves: dict, history, attrs: dict) -> xr.Dataset:
     """The Dataset of one relaxation: scalars, interface curves and the step history."""
+    import numpy as np
+    import xarray as xr
+
     data = {}
     for name, (units, long_name) in SCALARS.items():
         data[name] = xr.Variable((), np.float64(values[name]), {"units": units, "long_name": long_name})
@@ -69,6 +70,8 @@ def relaxation_dataset(values: dict, curves: dict, history, attrs: dict) -> xr.D
 
 
 def _attr(value):
+    import numpy as np
+
     if isinstance(value, bool):
         return int(value)
     if value is None:

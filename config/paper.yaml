@@ -61,6 +61,17 @@ studies:
     G: {relative: [1.0, 0.0625]}
     max_steps: 1000
     figures: [compare_G, energy_rx]
+  sg184_modulus:
+    title: "SG184: fitted G = 298 kPa vs measured G = 595 kPa (V = 20.8 µm³)"
+    description: >
+      Main text: the SG184 modulus fitted to the depression of the largest droplet is half the
+      rheometer value. The largest SG184 droplet with both moduli, each optimised over r_x, shows
+      how much its indentation changes.
+    substrate: [SG184]
+    volume: [20.8]
+    rx: {span: 0.15, points: 7}
+    G: [298.0, 595.0]
+    figures: [compare_G, energy_rx]
   stretch:
     title: "Local stretch near the contact line, SG186, R ≈ 1 µm (V = 0.85 µm³)"
     description: >

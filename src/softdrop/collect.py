@@ -44,7 +44,7 @@ import math
 import os
 import sys
 
-from softdrop.output import SCALARS
+from softdrop.output import HISTORY, SCALARS
 
 INTERFACES = ("al", "ls", "as")
 INTERFACE_NAMES = {"al": "liquid-air interface Gamma_al", "ls": "liquid-substrate interface Gamma_ls",
@@ -53,9 +53,9 @@ CURVE_END = {"al": "apex", "ls": "axis", "as": "outer wall"}
 
 #: numeric case attributes kept as variables: name -> (units, long_name)
 INPUT_VARIABLES = {
-    "rz": ("µm", "initial vertical semi-axis r_z of the half-ellipsoidal droplet"),
+    "rz": ("um", "initial vertical semi-axis r_z of the half-ellipsoidal droplet"),
     "K": ("kPa", "bulk modulus K"),
-    "L": ("µm", "outer radius L of the computational domain"),
+    "L": ("um", "outer radius L of the computational domain"),
     "gamma_as": ("mN/m", "substrate-air surface tension gamma_as"),
     "gamma_al": ("mN/m", "liquid-air surface tension gamma_al"),
     "gamma_ls": ("mN/m", "liquid-substrate surface tension gamma_ls"),
@@ -72,17 +72,10 @@ SCALAR_ATTRS = {name: SCALARS[name] for name in (
 #: optional stretch field near the contact line (1-d, one dim, e.g. ``stretch_point``),
 #: kept for the optimised shapes in the companion file as opt_stretch_r/_z/opt_stretch
 FIELD_VARIABLES = {
-    "stretch_r": ("µm", "radial position of a stretch sample point (deformed)"),
-    "stretch_z": ("µm", "vertical position of a stretch sample point (deformed)"),
+    "stretch_r": ("um", "radial position of a stretch sample point (deformed)"),
+    "stretch_z": ("um", "vertical position of a stretch sample point (deformed)"),
     "stretch": ("1", "local stretch sqrt(tr(F^T F)/3)"),
 }
-
-HISTORY_ATTRS = {
-    "history_energy": ("fJ", "total energy after each accepted step"),
-    "history_tau": ("1", "pseudo-time step size of each accepted step"),
-    "history_newton": ("1", "Newton iterations of each accepted step"),
-}
-
 
 # --------------------------------------------------------------------------
 # curves
@@ -375,8 +368,8 @@ def build(manifest: dict, read=read_relaxation):
     ds = xr.Dataset()
     coord_attrs = {
         "substrate": {"long_name": "substrate (softdrop.materials.SUBSTRATES)"},
-        "volume": {"units": "µm3", "long_name": "droplet volume V"},
-        "H": {"units": "µm", "long_name": "substrate thickness H"},
+        "volume": {"units": "um3", "long_name": "droplet volume V"},
+        "H": {"units": "um", "long_name": "substrate thickness H"},
         "theta_s": {"units": "degree", "long_name": "solid opening angle theta_s of the Neumann construction"},
     }
     if manifest["G_kind"] == "relative":
@@ -387,7 +380,7 @@ def build(manifest: dict, read=read_relaxation):
         coord_attrs["rx"] = {"units": "1", "long_name": "initial contact-line radius r_x relative to the rigid "
                              "spherical-cap base radius (see rx_value, cap_radius)"}
     else:
-        coord_attrs["rx"] = {"units": "µm", "long_name": "initial contact-line radius r_x"}
+        coord_attrs["rx"] = {"units": "um", "long_name": "initial contact-line radius r_x"}
     for d in sd.DIMS:
         vals = coords[d]
         arr = np.array(vals, dtype=object if d == "substrate" else float)
@@ -405,8 +398,8 @@ def build(manifest: dict, read=read_relaxation):
         ds[name] = (dims, data, attrs)
 
     put("requested", tuple(case_dims), requested, "1", "case is part of the study (1) or only a cell of the product grid (0)")
-    put("rx_value", dims_full, rx_value, "µm", "initial contact-line radius r_x of the relaxation")
-    put("cap_radius", tuple(case_dims), cap_radius, "µm",
+    put("rx_value", dims_full, rx_value, "um", "initial contact-line radius r_x of the relaxation")
+    put("cap_radius", tuple(case_dims), cap_radius, "um",
         "base radius of the rigid spherical cap with the case's volume and Young angle (NaN for explicit r_x grids)")
     put("G_value", ("substrate", "G"), G_value, "kPa", "shear modulus G used in the relaxations")
     put("status", dims_full, status, None, "status of the relaxation (solver status, failure or not_requested)")
@@ -421,9 +414,9 @@ def build(manifest: dict, read=read_relaxation):
         put(name, dims_full, inputs[name], u, ln)
     for k in INTERFACES:
         for c, what in (("r", "radial"), ("z", "vertical")):
-            put(f"{k}_{c}", dims_full + ("s",), curves[f"{k}_{c}"], "µm",
+            put(f"{k}_{c}", dims_full + ("s",), curves[f"{k}_{c}"], "um",
                 f"{what} coordinate of the deformed {INTERFACE_NAMES[k]} on s (contact line to {CURVE_END[k]})")
-        put(f"{k}_length", dims_full, lengths[k], "µm", f"arc length of the deformed {INTERFACE_NAMES[k]}")
+        put(f"{k}_length", dims_full, lengths[k], "um", f"arc length of the deformed {INTERFACE_NAMES[k]}")
 
     n_step = max([len(v) for st in (history, opt_history) for h in st.values() for v in h.values()] or [0])
 
@@ -436,7 +429,7 @@ def build(manifest: dict, read=read_relaxation):
             for where, h in store.items():
                 if name in h:
                     arr[where + (slice(0, len(h[name])),)] = h[name]
-            u, ln = HISTORY_ATTRS.get(name, ("1", name))
+            u, ln = HISTORY.get(name, ("1", name))
             a = dict(history_attrs.get(name, {}))
             a.setdefault("units", u)
             a.setdefault("long_name", ln)
@@ -455,14 +448,14 @@ def build(manifest: dict, read=read_relaxation):
     # fit
     deg = degree if degree is not None else int((manifest.get("fit") or {}).get("degree", 4))
     fit_vars = {
-        "rx_opt": ("µm", "optimised initial radius r_x* (minimum of the fitted energy; NaN unless inside the grid)"),
+        "rx_opt": ("um", "optimised initial radius r_x* (minimum of the fitted energy; NaN unless inside the grid)"),
         "energy_opt": ("fJ", "fitted energy at r_x*"),
         "fit_residual": ("fJ", "rms residual of the polynomial fit of energy vs r_x"),
         "fit_relative_residual": ("1", "rms residual of the fit relative to the energy range of the grid"),
         "fit_condition": ("1", "condition number of the scaled Vandermonde matrix"),
         "fit_curvature": ("fJ/µm2", "second derivative of the fitted energy at r_x*"),
-        "fit_rx_center": ("µm", "centre c of the fitted r_x range (x = (r_x - c)/h)"),
-        "fit_rx_halfwidth": ("µm", "half-width h of the fitted r_x range (x = (r_x - c)/h)"),
+        "fit_rx_center": ("um", "centre c of the fitted r_x range (x = (r_x - c)/h)"),
+        "fit_rx_halfwidth": ("um", "half-width h of the fitted r_x range (x = (r_x - c)/h)"),
         "fit_energy_offset": ("fJ", "energy offset E0 of the fit (E = E0 + dE * sum_k a_k x**k)"),
         "fit_energy_scale": ("fJ", "energy scale dE of the fit (E = E0 + dE * sum_k a_k x**k)"),
         "fit_n_points": ("1", "converged relaxations used in the fit"),
@@ -498,7 +491,7 @@ def build(manifest: dict, read=read_relaxation):
 
     # optimum
     put("opt_status", tuple(case_dims), opt["status"], None, "status of the optimised relaxation at r_x*")
-    put("opt_rx", tuple(case_dims), opt["rx"], "µm", "initial radius r_x* of the optimised relaxation")
+    put("opt_rx", tuple(case_dims), opt["rx"], "um", "initial radius r_x* of the optimised relaxation")
     for name in sorted(opt["scalars"]):
         u, ln = SCALAR_ATTRS.get(name, (None, name))
         a = dict(scalar_attrs.get(name, {}))
@@ -507,9 +500,9 @@ def build(manifest: dict, read=read_relaxation):
         ds["opt_" + name] = (tuple(case_dims), opt["scalars"][name], a)
     for k in INTERFACES:
         for c, what in (("r", "radial"), ("z", "vertical")):
-            put(f"opt_{k}_{c}", tuple(case_dims) + ("s",), opt["curves"][f"{k}_{c}"], "µm",
+            put(f"opt_{k}_{c}", tuple(case_dims) + ("s",), opt["curves"][f"{k}_{c}"], "um",
                 f"optimised shape: {what} coordinate of the deformed {INTERFACE_NAMES[k]} on s")
-        put(f"opt_{k}_length", tuple(case_dims), opt["lengths"][k], "µm",
+        put(f"opt_{k}_length", tuple(case_dims), opt["lengths"][k], "um",
             f"optimised shape: arc length of the deformed {INTERFACE_NAMES[k]}")
 
     n_failed = int(sum(1 for v in status.ravel() if str(v).startswith("failed")))
@@ -560,7 +553,7 @@ def build(manifest: dict, read=read_relaxation):
                         arr[where + (slice(0, len(v[k][c])),)] = v[k][c]
                         cnt[where] = len(v[k][c])
                 nodes[f"{prefix}{k}_{c}"] = (dims + (dim,), arr, {
-                    "units": "µm",
+                    "units": "um",
                     "long_name": f"{label}{what} of the nodes of {INTERFACE_NAMES[k]} in solver order (NaN-padded)"})
             nodes[f"{prefix}{k}_n"] = (dims, cnt, {"units": "1", "long_name": f"{label}number of nodes of {INTERFACE_NAMES[k]}"})
     if opt_fields:

@@ -39,6 +39,13 @@ SCALARS: dict[str, tuple[str, str]] = {
     "n_dofs": ("1", "displacement degrees of freedom"),
 }
 
+#: name -> (units, long_name) of the per-step history variables (dimension ``step``).
+HISTORY: dict[str, tuple[str, str]] = {
+    "history_energy": ("fJ", "free energy after each accepted step"),
+    "history_tau": ("1", "pseudo-time step in capillary times mu0 r_x / gamma_al"),
+    "history_newton": ("1", "Newton iterations of each accepted step"),
+}
+
 CURVES = {"al": "air-liquid interface", "ls": "liquid-substrate interface", "as": "air-substrate interface"}
 
 
@@ -60,9 +67,9 @@ def relaxation_dataset(values: dict, curves: dict, history, attrs: dict) -> xr.D
                 (dim,), np.asarray(arr, float), {"units": units, "long_name": f"{where} {axis} coordinate of the {description} nodes"}
             )
     accepted = [h for h in history if h.accepted]
-    data["history_energy"] = xr.Variable(("step",), [h.energy for h in accepted], {"units": "fJ", "long_name": "free energy after each accepted step"})
-    data["history_tau"] = xr.Variable(("step",), [h.tau for h in accepted], {"units": "1", "long_name": "pseudo-time step in capillary times mu0 r_x / gamma_al"})
-    data["history_newton"] = xr.Variable(("step",), [h.newton for h in accepted], {"units": "1", "long_name": "Newton iterations of each accepted step"})
+    for name, field in (("history_energy", "energy"), ("history_tau", "tau"), ("history_newton", "newton")):
+        units, long_name = HISTORY[name]
+        data[name] = xr.Variable(("step",), [getattr(h, field) for h in accepted], {"units": units, "long_name": long_name})
     ds = xr.Dataset(data, attrs={k: _attr(v) for k, v in attrs.items()})
     ds["step"] = xr.Variable(("step",), [h.step for h in accepted], {"units": "1", "long_name": "pseudo-time step index"})
     ds.attrs.setdefault("Conventions", "CF-1.10")

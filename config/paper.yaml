@@ -1,6 +1,6 @@
 # The paper's studies at production resolution:
 #   snakemake --profile workflow/profiles/slurm --configfile config/paper.yaml   (cluster)
-#   snakemake --profile workflow/profiles/default --configfile config/paper.yaml (one machine: ≈ 22 min on 2 cores, docs/reproduction.md)
+#   snakemake --profile workflow/profiles/default --configfile config/paper.yaml (one machine: ≈ 17 min on 2 cores, docs/reproduction.md)
 # This file replaces config/config.yaml (it is not merged into it). Keys: config/README.md.
 # Units: µm, µm³, kPa, mN/m, degree, s. Tensions: the hybrid (cloaking) construction of the
 # paper's table unless ϑ_s > 0 (Neumann construction at the same Young angle).

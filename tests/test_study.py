@@ -180,3 +180,6 @@ def test_shipped_configs_are_valid():
     assert studies["thickness"].coords["H"] == [5.0, 7.0, 10.0]
     assert studies["solid_angle"].coords["theta_s"] == [0.0, 40.0]
     assert studies["shear_modulus"].coords["G"] == [0.0625, 1.0]
+    # absolute moduli: the fitted and the rheometer's SG184 modulus (kPa), each optimised over r_x
+    assert studies["sg184_modulus"].coords["G"] == [298.0, 595.0]
+    assert {float(c.G) for c in studies["sg184_modulus"].cases} == {298.0, 595.0}

@@ -81,29 +81,29 @@ def time_factor_solve(model, repeats: int):
     A = relaxation.A
     x = b.duplicate()
     comm = model.mesh.comm
+
+    def timed(*steps):
+        """Wall time of ``steps`` run back to back, between barriers (s)."""
+        comm.Barrier()
+        t0 = time.perf_counter()
+        for step in steps:
+            step()
+        comm.Barrier()
+        return time.perf_counter() - t0
+
+    def solve():
+        ksp.solve(b, x)
+
     fresh, refactor, solve_only = [], [], []
     for _ in range(max(1, repeats)):
         ksp = _fresh_mumps_ksp(comm, A)
-        comm.Barrier()
-        t0 = time.perf_counter()
-        ksp.setUp()
-        ksp.solve(b, x)
-        comm.Barrier()
-        fresh.append(time.perf_counter() - t0)
+        fresh.append(timed(ksp.setUp, solve))
         # Numeric-only refactorisation (same pattern, new values), as in consecutive Newton
         # iterations: bump the matrix state and set up again.
         A.scale(1.0)
         A.assemble()
-        comm.Barrier()
-        t0 = time.perf_counter()
-        ksp.setUp()
-        ksp.solve(b, x)
-        comm.Barrier()
-        refactor.append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
-        ksp.solve(b, x)
-        comm.Barrier()
-        solve_only.append(time.perf_counter() - t0)
+        refactor.append(timed(ksp.setUp, solve))
+        solve_only.append(timed(solve))
         ksp.destroy()
     relaxation.ksp.destroy()
     return min(fresh), min(refactor), min(solve_only), fresh

@@ -150,11 +150,17 @@ def undeformed(ax, z, **kw):
     ax.axhline(z, color="k", ls=":", lw=0.8, **kw)
 
 
-def _finish(fig, path):
+def _finish(fig, path, *, layout=True):
+    """Lay out, save atomically (temporary name, then rename) and close ``fig``."""
+    import matplotlib.pyplot as plt
+
+    if layout:
+        fig.tight_layout()
     os.makedirs(os.path.dirname(os.path.abspath(path)) or ".", exist_ok=True)
     tmp = f"{path}.tmp{os.getpid()}{os.path.splitext(path)[1]}"
     fig.savefig(tmp, dpi=150, bbox_inches="tight")
     os.replace(tmp, path)
+    plt.close(fig)
 
 
 def _grid(n, ncols_max=3, size=(4.2, 3.4)):
@@ -175,8 +181,7 @@ def _no_data(path, text):
     fig, ax = plt.subplots(figsize=(5, 3))
     ax.text(0.5, 0.5, text, ha="center", va="center", wrap=True)
     ax.set_axis_off()
-    _finish(fig, path)
-    plt.close(fig)
+    _finish(fig, path, layout=False)
 
 
 def _global_limits(ax, shapes, z_offset=False, pad_below=0.35):
@@ -275,9 +280,7 @@ def fig_energy_rx(ds, nodes, out):
         ax.set_title(f"{title}\nfit: {status}", fontsize=9, color="k" if status == "ok" else "tab:red")
         ax.legend(fontsize=7)
         ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 3))
-    fig.tight_layout()
     _finish(fig, out)
-    plt.close(fig)
 
 
 def fig_shapes_rx(ds, nodes, out):
@@ -327,9 +330,7 @@ def fig_shapes_rx(ds, nodes, out):
         ax1.set_ylabel("z (µm)")
         ax1.set_title("contact line region", fontsize=9)
         ax1.set_aspect("equal", adjustable="datalim")
-    fig.tight_layout()
     _finish(fig, out)
-    plt.close(fig)
 
 
 def _inset(ax, shp, half_width_um, *, loc=(0.58, 0.08, 0.38, 0.38)):
@@ -386,9 +387,7 @@ def fig_droplets(ds, nodes, out):
             _inset(ax, shp, max(0.06 * R, 0.01), loc=(0.74, 0.12, 0.24, 0.42))
             if shp["note"]:
                 ax.legend(fontsize=6, loc="upper left")
-    fig.tight_layout()
     _finish(fig, out)
-    plt.close(fig)
 
 
 def _other_cases(ds, dim):
@@ -477,9 +476,7 @@ def fig_compare(ds, nodes, out, dim):
             ax2.legend(fontsize=7)
         if dim == "theta_s":
             ax1.set_xlabel("r (µm)")
-    fig.tight_layout()
     _finish(fig, out)
-    plt.close(fig)
 
 
 def fig_stretch(ds, nodes, out):
@@ -521,9 +518,7 @@ def fig_stretch(ds, nodes, out):
         note = "" if have_field else "\n(stretch field not stored by the solver: stretch radius only)"
         ax.set_title(f"{case_label(ds, case)}{note}", fontsize=9)
         ax.legend(fontsize=7, loc="upper right")
-    fig.tight_layout()
     _finish(fig, out)
-    plt.close(fig)
 
 
 def fig_intro(ds, nodes, out):
@@ -574,9 +569,7 @@ def fig_intro(ds, nodes, out):
         ax.set_ylabel(f"z − z_base ({unit})")
         note = f" ({shp['note']})" if shp["note"] else ""
         ax.set_title(f"{c['substrate']}, V = {c['volume']:.3g} µm³, R ≈ {R * sc:.3g} {unit}{note}", fontsize=9)
-    fig.tight_layout()
     _finish(fig, out)
-    plt.close(fig)
 
 
 def draw(kind: str, ds, nodes, out: str) -> None:

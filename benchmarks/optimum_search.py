@@ -16,6 +16,8 @@ config (rules relax, fit, optimum), compares with it:
     .venv/bin/python benchmarks/optimum_search.py --config config/paper.yaml --mode energy ...   # energy only
     .venv/bin/python benchmarks/optimum_search.py --config config/paper.yaml --results results \
         --reference /path/to/grid/results        # read the searches of a workflow run (optimum: search)
+    .venv/bin/python benchmarks/optimum_search.py --results results --reference <run of config/paper-grid.yaml> \
+        --reference-alias intro=lens_narrow        # the fair reference: same meshes, the lens on a narrow grid
 
 The last columns compare the curvature prior c₀ (rigid cap / (1 + 1.77 λ_c/r_cap)) with the secant curvature of
 the converged search and give the factor a that would make the prior exact, c_rigid/c_secant = 1 + a λ_c/r_cap.
@@ -45,6 +47,14 @@ def case_kwargs(case, spec: dict, config: dict) -> dict:
         if solver.get(key) is not None:
             kw[key] = solver[key]
     return kw
+
+
+def reference_study(ref: Path, study: str, case, aliases: dict[str, str]) -> str | None:
+    """The reference run's study holding this case's fit: the alias first (e.g. intro=lens_narrow), then its own."""
+    for name in (aliases.get(study), study):
+        if name and (ref / name / "fit" / f"{case.stem}.json").exists():
+            return name
+    return None
 
 
 def reference(ref: Path, study: str, case) -> dict | None:
@@ -81,6 +91,9 @@ def main() -> int:
     ap.add_argument("--config", default="config/paper.yaml")
     ap.add_argument("--studies", nargs="*", help="studies (default: all of the config)")
     ap.add_argument("--reference", type=Path, help="results directory of a grid-mode run of the config")
+    ap.add_argument("--reference-alias", nargs="*", default=[], metavar="STUDY=REFSTUDY",
+                    help="look up STUDY's cases in the reference's REFSTUDY first (config/paper-grid.yaml: "
+                         "intro=lens_narrow, the 13 nm lens on a narrow grid)")
     ap.add_argument("--records", type=Path, default=Path("/tmp/softdrop-search-records"))
     ap.add_argument("--mode", choices=("derivative", "energy"), default="derivative")
     ap.add_argument("--cold", action="store_true", help="no warm starts")
@@ -88,6 +101,7 @@ def main() -> int:
     ap.add_argument("--results", type=Path, help="read results/<study>/search/<case>.json of a workflow run "
                                                   "instead of searching")
     args = ap.parse_args()
+    args.aliases = dict(a.split("=", 1) for a in args.reference_alias)
 
     from softdrop.cli.optimise import RTOL
     from softdrop.solver.optimum import run_search
@@ -117,9 +131,12 @@ def main() -> int:
                                      warm=not args.cold)
             wall = time.perf_counter() - t0
             res.prior_factor = prior_factor(kw, res)
-            ref = reference(args.reference, name, case) if args.reference else None
+            ref_name = reference_study(args.reference, name, case, args.aliases) if args.reference else None
+            ref = reference(args.reference, ref_name, case) if ref_name else None
             e = float(ds["energy_physical"]) if ds is not None else math.nan
             rows.append((name, case.stem, res, wall, e, ref))
+            if ref_name and ref_name != name:
+                print(f"  (reference of {case.stem}: study {ref_name})")
             print_row(rows[-1])
             sys.stdout.flush()
     summary(rows)
@@ -138,7 +155,9 @@ def observables(rows, args):
 
     print(f"\n{'study':<14} {'case':<34} " + " ".join(f"{h:>24}" for _, _, h in OBSERVABLES))
     for name, stem, res, _, _, ref in rows:
-        grid = args.reference / name / "optimum" / f"{stem}.nc"
+        grid = args.reference / args.aliases.get(name, name) / "optimum" / f"{stem}.nc"
+        if not grid.exists():
+            grid = args.reference / name / "optimum" / f"{stem}.nc"
         if res.status != "converged" or not grid.exists():
             continue
         a = xr.load_dataset(args.results / name / "search" / f"{stem}.nc") if args.results else None

@@ -185,7 +185,7 @@ def test_command_line_fragments():
 def test_shipped_configs_are_valid():
     import yaml
 
-    for name in ("config.yaml", "paper.yaml"):
+    for name in ("config.yaml", "paper.yaml", "paper-grid.yaml", "hypotheses.yaml", "regime.yaml"):
         cfg = yaml.safe_load((REPO / "config" / name).read_text())
         studies = validate(cfg)
         assert studies, name

@@ -3,7 +3,8 @@
 # The studies of config/paper.yaml that use `optimum: search`, here on their r_x grids (the paper's
 # 7-point ±15 % grids, the wider grids for G/16 and the 13 nm lens), on the same meshes as the
 # search (per-ℓ meshes). `benchmarks/optimum_search.py --results <search run> --reference <this run>`
-# compares r_x* and the optimum energies case by case. `lens_narrow` is the 13 nm lens again on a
+# compares r_x* and the optimum energies case by case (`--reference-alias intro=lens_narrow
+# shear_modulus=shear_modulus_narrow`). `lens_narrow` is the 13 nm lens again on a
 # 7-point grid of spacing 0.03 r_cap around its optimum (≈ 0.74 r_cap): the paper's 8-point grid of
 # spacing 0.1 r_cap leaves its quartic with a residual of 2e-3 of the energy range.
 # This file replaces config/config.yaml (it is not merged into it). Keys: config/README.md.
@@ -91,5 +92,16 @@ studies:
     substrate: [SG186]
     volume: [1.88e-6]
     rx: {relative: [0.65, 0.68, 0.71, 0.74, 0.77, 0.80, 0.83]}
+    max_steps: 1000
+    figures: [energy_rx]
+  shear_modulus_narrow:
+    title: "The G/16 droplet on a narrow r_x grid (SG186, V = 15.1 µm³, G = 14 kPa)"
+    description: >
+      Reference for the search: 7 initial radii 0.90–0.96 r_cap around the optimum (≈ 0.931 r_cap); the
+      10-point grid of shear_modulus (0.70–1.15 r_cap) leaves its quartic with a residual of 1.2e-3 of the range.
+    substrate: [SG186]
+    volume: [15.1]
+    G: {relative: [0.0625]}
+    rx: {relative: [0.90, 0.91, 0.92, 0.93, 0.94, 0.95, 0.96]}
     max_steps: 1000
     figures: [energy_rx]

@@ -185,6 +185,22 @@ def test_surface_energy_that_turns_negative_fails_the_relaxation():
     assert float(ds.surface_energy_min) <= 0
 
 
+def test_an_interface_that_crossed_the_axis_is_no_physical_state():
+    """Γ_ls's nodes near the axis pushed to r < 0 (seen on a 13 nm lens at default resolution): J_s = |dx/dS| r/R
+    turns negative there, and the state is refused as an inverted interface, also in the paper's model."""
+    from softdrop.core import materials
+    from softdrop.solver.surface_stress import surface_stretch
+
+    R = np.linspace(0.0, 0.1, 11)  # five P2 edges from the axis to the contact point
+    r = R - 0.03 * np.exp(-R / 0.02)  # the axis node moved to r = −0.03 µm, the far nodes unchanged
+    J = surface_stretch(R, r, np.zeros_like(R), contact_at_start=False)
+    assert J.low < 0 < J.high
+    law = SurfaceElasticity.create(materials.case_tensions(materials.get_substrate("SG186"), 0.0))
+    reason = law.check_positive({"as": (0.9, 1.1), "ls": (J.low, J.high)})
+    assert reason is not None and reason.startswith("Gamma_ls crossed the symmetry axis")
+    assert law.check_positive({"as": (0.9, 1.1), "ls": (0.5, 1.5)}) is None
+
+
 @pytest.mark.parametrize("name, value, match", [
     ("softening", "gaussian", "softening must be one of"),
     ("softening_s", 0.0, "softening_s must lie in"),

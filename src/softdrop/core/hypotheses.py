@@ -204,6 +204,9 @@ class SurfaceElasticity:
             e = self[key]
             if e.gamma == e.upsilon == e.Lambda == 0.0:
                 continue
+            if not low > 0:  # J_s = |dx/dS| r/R: negative where the deformed interface has crossed the axis
+                return (f"Gamma_{key} crossed the symmetry axis or folded: surface stretch J_s = {low:.4g} <= 0 "
+                        f"(stretches reached: [{low:.4g}, {high:.4g}]); an inverted interface is no physical state")
             w, J = e.minimum_on(low, high)
             if not w > 0:
                 return (f"surface energy W_{key}(J_s) = {w:.4g} mN/m <= 0 at J_s = {J:.4g} (stretches reached on "

@@ -37,6 +37,7 @@ from dolfinx import fem, la
 from dolfinx.mesh import create_submesh
 
 from softdrop.core.output import STRETCH_THRESHOLD
+from softdrop.solver import jit
 from softdrop.solver.mesh import LIQUID, SUBSTRATE
 from softdrop.solver.model import stretch_measure
 
@@ -78,8 +79,8 @@ class SubstrateFields:
         points = self.Q.element.interpolation_points
         r_axis = AXIS_TOLERANCE * model.geometry.L
         self.stretch = fem.Function(self.Q, name="stretch")
-        self.stretch.x.array[:] = self._nodal(fem.Expression(axisymmetric_stretch(self.u, x, r_axis), points), 1)[:, 0]
-        self.position = self._nodal(fem.Expression(x + self.u, points), 2)  # deformed (r, z) per node
+        self.stretch.x.array[:] = self._nodal(jit.expression(axisymmetric_stretch(self.u, x, r_axis), points), 1)[:, 0]
+        self.position = self._nodal(jit.expression(x + self.u, points), 2)  # deformed (r, z) per node
 
     def _nodal(self, expression, size: int) -> np.ndarray:
         """The average over the cells sharing each P2 node of ``expression`` (evaluated at every

@@ -416,9 +416,11 @@ def liquid_volume(mesh, cell_tags) -> float:
     from dolfinx import fem
     from mpi4py import MPI
 
+    from softdrop.solver import jit
+
     dx = ufl.Measure("dx", domain=mesh, subdomain_data=cell_tags)
     r = ufl.SpatialCoordinate(mesh)[0]
-    local = fem.assemble_scalar(fem.form(2 * np.pi * r * dx(LIQUID)))
+    local = fem.assemble_scalar(jit.form(2 * np.pi * r * dx(LIQUID)))
     return mesh.comm.allreduce(local, op=MPI.SUM)
 
 

@@ -74,6 +74,7 @@ from mpi4py import MPI
 from softdrop.core.hypotheses import Softening, SurfaceElasticity
 from softdrop.core.materials import Tensions, require_positive
 from softdrop.core.registry import ENERGY_VARIANTS
+from softdrop.solver import jit
 from softdrop.solver.mesh import AXIS, GAMMA_AL, GAMMA_AS, GAMMA_LS, LIQUID, SUBSTRATE, WAFER, WALL, Geometry
 
 #: The substrate's bulk modulus K = K_OVER_G · G unless given (Poisson ratio 0.4995: nearly
@@ -297,11 +298,11 @@ class DropletModel:
         self.residual_ufl = ufl.derivative(self.incremental_ufl, u, v)
         self.jacobian_ufl = ufl.derivative(self.residual_ufl, u, du)
 
-        self.energy_forms = {k: fem.form(f) for k, f in self.energy_forms_ufl.items()}
-        self.incremental = fem.form(self.incremental_ufl)
-        self.residual = fem.form(self.residual_ufl)
-        self.jacobian = fem.form(self.jacobian_ufl)
-        self.metric = fem.form(self.metric_ufl)
+        self.energy_forms = {k: jit.form(f) for k, f in self.energy_forms_ufl.items()}
+        self.incremental = jit.form(self.incremental_ufl)
+        self.residual = jit.form(self.residual_ufl)
+        self.jacobian = jit.form(self.jacobian_ufl)
+        self.metric = jit.form(self.metric_ufl)
         self.bcs = self._boundary_conditions()
 
         # Liquid volume V(u) (the constraint), its gradient g = ∂V/∂u and Hessian ∂²V/∂u²
@@ -310,28 +311,28 @@ class DropletModel:
             "dx", domain=mesh, subdomain_data=self.cell_tags, metadata={"quadrature_degree": VOLUME_QUADRATURE_DEGREE}
         )
         volume_change_ufl = dJ * two_pi_r * dx_exact(LIQUID)  # V − V⁰
-        self.volume_change = fem.form(volume_change_ufl)
-        self.volume_gradient = fem.form(ufl.derivative(volume_change_ufl, u, v))
-        self.volume_hessian = fem.form(ufl.derivative(ufl.derivative(volume_change_ufl, u, v), u, du))
-        self.reference_volume = self._assemble(fem.form(two_pi_r * dx_exact(LIQUID)))  # V⁰ (= V after the mesh correction)
+        self.volume_change = jit.form(volume_change_ufl)
+        self.volume_gradient = jit.form(ufl.derivative(volume_change_ufl, u, v))
+        self.volume_hessian = jit.form(ufl.derivative(ufl.derivative(volume_change_ufl, u, v), u, du))
+        self.reference_volume = self._assemble(jit.form(two_pi_r * dx_exact(LIQUID)))  # V⁰ (= V after the mesh correction)
 
         # The two integrals the mesh-quality functional of Γ_al is built from (:meth:`mesh_energy`),
         # S₁ = A − A⁰ = ∫ σ dA⁰ and S₂ = ∫ ln(1 + σ) dA⁰, with their gradients and Hessians.
         mesh_integrals = (sigma_al * two_pi_r * ds(GAMMA_AL), ufl.ln(1 + sigma_al) * two_pi_r * ds(GAMMA_AL))
-        self.mesh_integrals = [fem.form(f) for f in mesh_integrals]
-        self.mesh_gradients = [fem.form(ufl.derivative(f, u, v)) for f in mesh_integrals]
-        self.mesh_hessians = [fem.form(ufl.derivative(ufl.derivative(f, u, v), u, du)) for f in mesh_integrals]
+        self.mesh_integrals = [jit.form(f) for f in mesh_integrals]
+        self.mesh_gradients = [jit.form(ufl.derivative(f, u, v)) for f in mesh_integrals]
+        self.mesh_hessians = [jit.form(ufl.derivative(ufl.derivative(f, u, v), u, du)) for f in mesh_integrals]
 
         # Reference interface areas |Γ⁰_ij| (µm²) for the full energies.
         self.reference_areas = {
-            "as": self._assemble(fem.form(two_pi_r * ds(GAMMA_AS))),
-            "al": self._assemble(fem.form(two_pi_r * ds(GAMMA_AL))),
-            "ls": self._assemble(fem.form(two_pi_r("+") * dS(GAMMA_LS))),
+            "as": self._assemble(jit.form(two_pi_r * ds(GAMMA_AS))),
+            "al": self._assemble(jit.form(two_pi_r * ds(GAMMA_AL))),
+            "ls": self._assemble(jit.form(two_pi_r("+") * dS(GAMMA_LS))),
         }
-        self.substrate_volume = self._assemble(fem.form(two_pi_r * dx(SUBSTRATE)))
+        self.substrate_volume = self._assemble(jit.form(two_pi_r * dx(SUBSTRATE)))
         # ∫ G/G₀ dx over the substrate (µm³): what the far-field densities (∝ G) multiply.
         self.modulus_volume = self.substrate_volume if self.modulus_factor is None else self._assemble(
-            fem.form(self.modulus_factor * two_pi_r * dx(SUBSTRATE)))
+            jit.form(self.modulus_factor * two_pi_r * dx(SUBSTRATE)))
 
     # -- helpers ---------------------------------------------------------------------------
     def _assemble(self, form) -> float:

@@ -53,6 +53,7 @@ from dolfinx.fem import petsc as fem_petsc
 from petsc4py import PETSc
 
 from softdrop.core import registry
+from softdrop.solver import jit
 from softdrop.solver.model import CELL_QUADRATURE_DEGREE, DropletModel
 
 #: Linear solver options (one place). MUMPS' ICNTL(14) raises the workspace estimate: the
@@ -171,7 +172,7 @@ class Relaxation:
         self.du = fem_petsc.create_vector(model.V)
         self.work = fem_petsc.create_vector(model.V)
         self.ksp = self.create_linear_solver(self.A)
-        self._jacobian_expression = fem.Expression(
+        self._jacobian_expression = jit.expression(
             model.J, _quadrature_points(model.mesh, CELL_QUADRATURE_DEGREE)
         )
         self.result = RelaxationResult(False, "not started", 0, 0, 0, 0.0)

@@ -38,6 +38,8 @@ import ufl
 from dolfinx import fem
 from mpi4py import MPI
 
+from softdrop.solver import jit
+
 #: the substrate terms of the model whose reference-domain derivative is the force
 SUBSTRATE_FORMS = ("elastic", "volumetric")
 #: V = 1 within SUPPORT_INNER·ρ₂ of the contact point, smoothly (C¹) down to 0 at ρ₂, with
@@ -90,7 +92,7 @@ class ContactLineForce:
         self.velocity_u.interpolate(self.velocity)
         X = ufl.SpatialCoordinate(mesh)
         energy = sum(model.energy_forms_ufl[k] for k in SUBSTRATE_FORMS)
-        self.form = fem.form(ufl.derivative(energy, X, self.velocity)
+        self.form = jit.form(ufl.derivative(energy, X, self.velocity)
                              - ufl.derivative(energy, model.u, self.velocity_u))
 
     def __call__(self) -> float:

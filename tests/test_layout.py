@@ -132,8 +132,8 @@ def test_the_solver_half_does_load_dolfinx():
 
 
 def test_every_form_is_compiled_with_the_solver_jit_policy():
-    """Forms and expressions go through softdrop.solver.jit (its wait for a concurrent compile:
-    the default 10 s killed a workflow relaxation); a raw fem.form / fem.Expression fails here."""
+    """Forms and expressions go through softdrop.solver.jit (its sweep of claims left in the JIT
+    cache by killed processes, tests/test_jit.py); a raw fem.form / fem.Expression fails here."""
     raw = re.compile(r"\bfem\.(form|Expression)\(")
     offenders = [f"{p.relative_to(REPO)}:{i}" for p in sorted((REPO / "src" / "softdrop").rglob("*.py"))
                  if p.name != "jit.py" for i, line in enumerate(p.read_text().splitlines(), 1) if raw.search(line)]
@@ -141,4 +141,4 @@ def test_every_form_is_compiled_with_the_solver_jit_policy():
     from softdrop.solver import jit
     from dolfinx.jit import get_options
 
-    assert get_options(jit.JIT_OPTIONS)["timeout"] == jit.JIT_TIMEOUT >= 600
+    assert get_options(jit.JIT_OPTIONS)["timeout"] == jit.JIT_TIMEOUT >= 60

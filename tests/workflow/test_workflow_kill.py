@@ -63,3 +63,55 @@ def test_kill_and_rerun_finishes_only_the_rest(tmp_path):
     assert {f: f.stat().st_mtime_ns for f in finished} == mtimes  # not redone
     assert len(list(relax_dir.glob("rx*.nc"))) == 6
     assert (tmp_path / "results" / "tiny" / "tiny.nc").exists()
+
+
+FAKE_SOFTDROP = """#!/usr/bin/env bash
+# `softdrop` for the interrupted-relaxation test: relax behaves like an MPI job that a SIGINT makes
+# abort with an ordinary exit code (seen in CI: PETSc caught a SEGV on Ctrl-C, MPI_Abort, exit 15);
+# record-failure leaves a marker; every other command is the real CLI.
+if [ "$1" = relax ]; then
+    trap 'exit 15' INT TERM
+    touch "{started}"
+    for i in $(seq 600); do sleep 0.1; done
+    exit 0
+fi
+if [ "$1" = record-failure ]; then
+    touch "{recorded}"
+fi
+exec {real} "$@"
+"""
+
+
+def test_an_interrupted_relaxation_is_never_recorded_as_a_failed_case(tmp_path):
+    """Ctrl-C while a relaxation runs must fail its job and leave no output, even when the relaxation
+    exits with an ordinary code after the signal (before the rules' trap, record-failure wrote a NaN
+    record for it, and a rerun then took the interrupted case for a failed one)."""
+    started, recorded = tmp_path / "relax-started", tmp_path / "record-failure-called"
+    fake = tmp_path / "softdrop"
+    real = SNAKEMAKE.removesuffix("snakemake") + "softdrop"
+    fake.write_text(FAKE_SOFTDROP.format(started=started, recorded=recorded, real=real))
+    fake.chmod(0o755)
+    cfg = copy.deepcopy(TINY)
+    cfg["softdrop"] = str(fake)
+    cfg["studies"]["tiny"]["figures"] = []
+    path = write_config(tmp_path, cfg)
+    out_file = tmp_path / "results" / "tiny" / "relax" / "SG186" / "V0.85_H7_G224_ts0" / "rx0.89741.nc"
+    cmd = [SNAKEMAKE, "-s", str(SNAKEFILE), "--directory", str(tmp_path), "--configfile", str(path),
+           "--profile", str(PROFILE_DEFAULT), "--cores", "1", str(out_file.relative_to(tmp_path))]
+    proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            start_new_session=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        deadline = time.time() + 120
+        while time.time() < deadline and proc.poll() is None and not started.exists():
+            time.sleep(0.1)
+        assert started.exists(), "the fake relaxation never started"
+        time.sleep(0.5)
+        os.killpg(proc.pid, signal.SIGINT)
+        out, _ = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert proc.returncode != 0, out[-3000:]
+    assert not recorded.exists(), "record-failure ran for an interrupted relaxation\n" + out[-3000:]
+    assert not out_file.exists(), out[-3000:]

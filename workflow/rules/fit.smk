@@ -49,6 +49,9 @@ rule optimum:
     shell:
         """
         export OMP_NUM_THREADS=1
+        # interrupted (Ctrl-C, snakemake's SIGTERM, scancel): fail the job, never record the case. bash runs
+        # this trap once the relaxation has exited, whatever its code (an MPI abort on SIGINT exits 15)
+        trap 'exit 130' INT TERM
         if [ "{params.opt[ok]}" != 1 ]; then
             {params.softdrop} record-failure {output} --status {params.opt[status]} --log {log} {params.opt[case]}
             exit 0

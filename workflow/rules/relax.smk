@@ -2,8 +2,8 @@
 # fitted r_x* lives in fit.smk. A relaxation that exits non-zero without a signal is recorded
 # as a failed case (`softdrop record-failure`: NaN values, status naming the exit code and log)
 # when config `failures: record` (the default), so the study dataset still has it;
-# `failures: stop` and killed jobs (signals) fail as usual and leave no output (every writer
-# writes to a temporary name and renames).
+# `failures: stop` and killed jobs (signals, also when the relaxation itself exits with an ordinary
+# code after one) fail as usual and leave no output (every writer writes to a temporary name and renames).
 
 
 rule relax:
@@ -31,6 +31,9 @@ rule relax:
     shell:
         """
         export OMP_NUM_THREADS=1
+        # interrupted (Ctrl-C, snakemake's SIGTERM, scancel): fail the job, never record the case. bash runs
+        # this trap once the relaxation has exited, whatever its code (an MPI abort on SIGINT exits 15)
+        trap 'exit 130' INT TERM
         rc=0
         {params.launch} {params.softdrop} relax {params.args} --mesh {input.mesh} --out {output} > {log} 2>&1 || rc=$?
         [ $rc -eq 0 ] || {params.softdrop} record-failure {output} --exit-code $rc \

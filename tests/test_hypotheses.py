@@ -11,6 +11,7 @@ from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 
+from lagrangian_fd import central_differences
 from softdrop.core import registry
 from softdrop.core.hypotheses import Softening, SurfaceElasticity
 from softdrop.solver.case import CaseSpec, run_case
@@ -97,39 +98,13 @@ def test_new_energy_terms_match_finite_differences(profile):
     md = create_mesh(MPI.COMM_WORLD, spec.geometry, spec.resolution, refinement=soft)
     model = DropletModel(md, spec.geometry, Parameters.create(spec.G, spec.tensions, softening=soft, surface=surface))
     relaxation = Relaxation(model, Settings(quiet=True))
-    relaxation.pressure = 30.0
-    rng = np.random.default_rng(2)
-    x = model.u.x.petsc_vec
-    # a random state, a tenth of the smallest element (the skin mesh's are 3 nm) without folding
+    # a random state, a tenth of the smallest element (the skin mesh's are 3 nm) without folding, and
+    # perturbations ε d of relative size ε
     amplitude = min(2e-3, 0.1 * smallest_cell_size(md.mesh))
-    x.setArray(amplitude * rng.standard_normal(x.getLocalSize()))
-    fem_petsc.set_bc(x, model.bcs)
-    model.u.x.scatter_forward()
-    model.tau.value = 0.3
-    b0 = relaxation.assemble_gradient().copy()
-    g0 = relaxation.g_volume.copy()
-    A = relaxation.assemble_hessian()
-    d = x.duplicate()
-    d.setArray(amplitude * rng.standard_normal(d.getLocalSize()))  # ε d: relative perturbations ε
-    fem_petsc.set_bc(d, model.bcs)
-    Ad = A.createVecLeft()
-    A.mult(d, Ad)
-    weights = relaxation.dense @ np.array([u_i.dot(d) for u_i in relaxation.U])
-    for weight, u_i in zip(weights, relaxation.U):
-        Ad.axpy(weight, u_i)
-    eps = 1e-5
-    gradients, phi = [], []
-    for sign in (1, -1):
-        x.axpy(sign * eps, d)
-        model.u.x.scatter_forward()
-        gradients.append(relaxation.assemble_gradient().copy())
-        phi.append(model.incremental_value())
-        x.axpy(-sign * eps, d)
-        model.u.x.scatter_forward()
-    fd = gradients[0] - gradients[1]
-    fd.scale(1 / (2 * eps))
-    assert (fd - Ad).norm() / Ad.norm() <= 1e-6
-    assert (phi[0] - phi[1]) / (2 * eps) == pytest.approx(b0.dot(d) + 30.0 * g0.dot(d), rel=1e-6)
+    fd = central_differences(model, relaxation, state=amplitude, direction=amplitude, eps=1e-5, seed=2, pressure=30.0)
+    assert fd.matrix_error <= 1e-6
+    assert fd.energy_difference == pytest.approx(fd.energy_derivative, rel=1e-6)
+    x, d = fd.x, fd.d
     # each new term alone (W_as, W_ls, the elastic energy with G(X)): the central difference of
     # its energy converges to its UFL derivative as eps²
     v = ufl.TestFunction(model.V)

@@ -5,9 +5,9 @@ from __future__ import annotations
 import dolfinx_solver  # noqa: F401  (must precede dolfinx and petsc4py)
 import numpy as np
 import pytest
-from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 
+from lagrangian_fd import central_differences
 from softdrop.solver.case import CaseSpec, run_case
 from softdrop.core.geometry import cap_angle
 from softdrop.solver.mesh import Geometry, Resolution, create_mesh, liquid_volume
@@ -126,39 +126,11 @@ def test_newton_matrix_and_gradients_match_finite_differences(energy):
     md = create_mesh(MPI.COMM_WORLD, spec.geometry, spec.resolution)
     model = DropletModel(md, spec.geometry, Parameters.create(spec.G, spec.tensions, energy=energy))
     relaxation = Relaxation(model, Settings(quiet=True))
-    relaxation.pressure = 30.0  # kPa, of the order of the reference droplet's Laplace pressure
-    rng = np.random.default_rng(1)
-    x = model.u.x.petsc_vec
-    x.setArray(2e-3 * rng.standard_normal(x.getLocalSize()))
-    fem_petsc.set_bc(x, model.bcs)
-    model.u.x.scatter_forward()
-    model.tau.value = 0.3
-    b0 = relaxation.assemble_gradient().copy()
-    g0 = relaxation.g_volume.copy()
-    A = relaxation.assemble_hessian()
-    d = x.duplicate()
-    d.setArray(rng.standard_normal(d.getLocalSize()))
-    fem_petsc.set_bc(d, model.bcs)
-    Ad = A.createVecLeft()
-    A.mult(d, Ad)  # sparse part + the mesh functional's dense part U C Uᵀ
-    weights = relaxation.dense @ np.array([u_i.dot(d) for u_i in relaxation.U])
-    for weight, u_i in zip(weights, relaxation.U):
-        Ad.axpy(weight, u_i)
-    eps = 1e-6
-    gradients, phi, volume = [], [], []
-    for sign in (1, -1):
-        x.axpy(sign * eps, d)
-        model.u.x.scatter_forward()
-        gradients.append(relaxation.assemble_gradient().copy())
-        phi.append(model.incremental_value())
-        volume.append(model.liquid_volume())
-        x.axpy(-sign * eps, d)
-        model.u.x.scatter_forward()
-    fd = gradients[0] - gradients[1]
-    fd.scale(1 / (2 * eps))
-    assert (fd - Ad).norm() / Ad.norm() <= 1e-6
-    assert (phi[0] - phi[1]) / (2 * eps) == pytest.approx(b0.dot(d) + 30.0 * g0.dot(d), rel=1e-6)
-    assert (volume[0] - volume[1]) / (2 * eps) == pytest.approx(g0.dot(d), rel=1e-6)
+    # p = 30 kPa, of the order of the reference droplet's Laplace pressure
+    fd = central_differences(model, relaxation, state=2e-3, direction=1.0, eps=1e-6, seed=1, pressure=30.0)
+    assert fd.matrix_error <= 1e-6
+    assert fd.energy_difference == pytest.approx(fd.energy_derivative, rel=1e-6)
+    assert fd.volume_difference == pytest.approx(fd.volume_derivative, rel=1e-6)
 
 
 def test_meshed_liquid_volume_equals_V_and_presets_scale():

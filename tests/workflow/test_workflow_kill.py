@@ -4,16 +4,12 @@ cases without redoing finished ones; no partial output survives the killed job."
 from __future__ import annotations
 
 import copy
-import os
-import signal
-import subprocess
-import time
 
 import numpy as np
 import pytest
 import xarray as xr
 
-from wfhelpers import PROFILE_DEFAULT, SNAKEFILE, SNAKEMAKE, TINY, job_counts, snakemake, write_config
+from wfhelpers import SNAKEMAKE, TINY, interrupt, job_counts, snakemake, write_config
 
 pytestmark = pytest.mark.workflow
 
@@ -23,28 +19,10 @@ def test_kill_and_rerun_finishes_only_the_rest(tmp_path):
     cfg["studies"]["tiny"]["figures"] = ["energy_rx"]
     path = write_config(tmp_path, cfg)
     relax_dir = tmp_path / "results" / "tiny" / "relax" / "SG186" / "V0.85_H7_G224_ts0"
-    cmd = [SNAKEMAKE, "-s", str(SNAKEFILE), "--directory", str(tmp_path), "--configfile", str(path),
-           "--profile", str(PROFILE_DEFAULT), "--cores", "1"]
-    # a new session as in a terminal, with Ctrl-C's default action restored: a test run started in
-    # the background (`make test &`) inherits SIGINT ignored, and Python then never raises
-    # KeyboardInterrupt, so the workflow would run to its end
-    proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            start_new_session=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    deadline = time.time() + 300
-    try:
-        while time.time() < deadline and proc.poll() is None:
-            if len(list(relax_dir.glob("rx*.nc"))) >= 2:
-                break
-            time.sleep(0.2)
-        assert proc.poll() is None, "the workflow finished before it could be interrupted"
-        time.sleep(1.0)  # let the next relaxation start
-        os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C in a terminal does
-        out, _ = proc.communicate(timeout=120)
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-    assert proc.returncode != 0, out[-3000:]
+    # interrupted once two relaxations are done, a second after the next one started
+    returncode, out = interrupt(tmp_path, path, lambda: len(list(relax_dir.glob("rx*.nc"))) >= 2, "--cores", "1",
+                                settle=1.0)
+    assert returncode != 0, out[-3000:]
     finished = sorted(relax_dir.glob("rx*.nc"))
     assert 2 <= len(finished) < 6, out[-3000:]
     leftovers = [p.name for p in relax_dir.iterdir() if p not in finished]
@@ -96,22 +74,8 @@ def test_an_interrupted_relaxation_is_never_recorded_as_a_failed_case(tmp_path):
     cfg["studies"]["tiny"]["figures"] = []
     path = write_config(tmp_path, cfg)
     out_file = tmp_path / "results" / "tiny" / "relax" / "SG186" / "V0.85_H7_G224_ts0" / "rx0.89741.nc"
-    cmd = [SNAKEMAKE, "-s", str(SNAKEFILE), "--directory", str(tmp_path), "--configfile", str(path),
-           "--profile", str(PROFILE_DEFAULT), "--cores", "1", str(out_file.relative_to(tmp_path))]
-    proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            start_new_session=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    try:
-        deadline = time.time() + 120
-        while time.time() < deadline and proc.poll() is None and not started.exists():
-            time.sleep(0.1)
-        assert started.exists(), "the fake relaxation never started"
-        time.sleep(0.5)
-        os.killpg(proc.pid, signal.SIGINT)
-        out, _ = proc.communicate(timeout=120)
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-    assert proc.returncode != 0, out[-3000:]
+    returncode, out = interrupt(tmp_path, path, started.exists, "--cores", "1", str(out_file.relative_to(tmp_path)),
+                                settle=0.5, timeout=120)
+    assert returncode != 0, out[-3000:]
     assert not recorded.exists(), "record-failure ran for an interrupted relaxation\n" + out[-3000:]
     assert not out_file.exists(), out[-3000:]

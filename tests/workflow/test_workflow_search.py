@@ -3,16 +3,11 @@ search, and a killed search job resumes from its finished iterates."""
 
 from __future__ import annotations
 
-import os
-import signal
-import subprocess
-import time
-
 import numpy as np
 import pytest
 import xarray as xr
 
-from wfhelpers import PROFILE_DEFAULT, SNAKEFILE, SNAKEMAKE, job_counts, snakemake, write_config
+from wfhelpers import interrupt, job_counts, snakemake, write_config
 
 pytestmark = pytest.mark.workflow
 
@@ -32,24 +27,9 @@ def test_killed_search_resumes_and_the_dataset_carries_the_search(tmp_path):
     dry = snakemake(tmp_path, path, "-n")
     counts = job_counts(dry.stdout)
     assert counts.get("search") == 1 and "relax" not in counts and "fit" not in counts, dry.stdout[-2000:]
-    cmd = [SNAKEMAKE, "-s", str(SNAKEFILE), "--directory", str(tmp_path), "--configfile", str(path),
-           "--profile", str(PROFILE_DEFAULT), "--cores", "1"]
-    proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            start_new_session=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    deadline = time.time() + 300
-    try:
-        while time.time() < deadline and proc.poll() is None:
-            if records.exists() and len(list(records.glob("iter*.nc"))) >= 1:
-                break
-            time.sleep(0.2)
-        assert proc.poll() is None, "the workflow finished before it could be interrupted"
-        os.killpg(proc.pid, signal.SIGINT)
-        out, _ = proc.communicate(timeout=120)
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-    assert proc.returncode != 0, out[-3000:]
+    returncode, out = interrupt(tmp_path, path, lambda: records.exists() and any(records.glob("iter*.nc")),
+                                "--cores", "1")
+    assert returncode != 0, out[-3000:]
     done = sorted(records.glob("iter*.nc"))
     assert done and not (base / "V0.85_H7_G224_ts0.json").exists()
     assert [p.name for p in records.iterdir() if p not in done] == []  # no temporary files

@@ -6,9 +6,13 @@ working directory; they are marked ``workflow`` (and ``slurm``) but never skippe
 
 from __future__ import annotations
 
+import os
 import re
+import signal
 import subprocess
 import sys
+import time
+from collections.abc import Callable
 from pathlib import Path
 
 import yaml
@@ -55,6 +59,34 @@ def snakemake(workdir: Path, configfile: Path, *args: str, profile: Path | None 
         raise AssertionError(f"snakemake failed ({proc.returncode}): {' '.join(cmd)}\n"
                              f"--- stdout\n{proc.stdout[-6000:]}\n--- stderr\n{proc.stderr[-6000:]}")
     return proc
+
+
+def interrupt(workdir: Path, configfile: Path, ready: Callable[[], bool], *args: str, settle: float = 0.0,
+              timeout: float = 300) -> tuple[int, str]:
+    """Run the Snakefile like :func:`snakemake`, press Ctrl-C (SIGINT to its process group) once ``ready()``
+    holds and ``settle`` seconds later, and return (exit code, output).
+
+    The workflow runs in a new session as in a terminal, with SIGINT's default action restored: a test run
+    started in the background (``make test &``) inherits SIGINT ignored, and Python would then never raise
+    KeyboardInterrupt, so the workflow would run to its end.
+    """
+    cmd = [SNAKEMAKE, "-s", str(SNAKEFILE), "--directory", str(workdir), "--configfile", str(configfile),
+           "--profile", str(PROFILE_DEFAULT), *args]
+    proc = subprocess.Popen(cmd, cwd=workdir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            start_new_session=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    deadline = time.time() + timeout
+    try:
+        while time.time() < deadline and proc.poll() is None and not ready():
+            time.sleep(0.1)
+        assert proc.poll() is None and ready(), "the workflow finished (or never got ready) before the interrupt"
+        time.sleep(settle)
+        os.killpg(proc.pid, signal.SIGINT)
+        out, _ = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    return proc.returncode, out
 
 
 def job_counts(output: str) -> dict[str, int]:

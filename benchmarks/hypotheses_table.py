@@ -50,23 +50,23 @@ def contour_change(ds, case, base, r_tpcl: float) -> float:
 def table(path: str) -> None:
     import xarray as xr
 
-    from softdrop.study.figures_hypotheses import _groups, _label, _observables
+    from softdrop.study.figures_hypotheses import hypothesis_groups, hypothesis_label, optimised_observables
 
     ds = xr.load_dataset(path)
     print(f"\n{path}")
     print(f"{'case':<50} {'fit':<12} {'r_x*/µm':>8} {'elev/nm':>8} {'× base':>7} {'Δr_TPCL':>8} {'Δz_TPCL':>8} "
           f"{'θ_app/°':>8} {'indent/nm':>9} {'max Δz Γas':>10}")
-    for base, cases in _groups(ds):
-        ref = _observables(ds, base) if base is not None else None
+    for base, cases in hypothesis_groups(ds):
+        ref = optimised_observables(ds, base) if base is not None else None
         for case in cases:
-            obs = _observables(ds, case)
+            obs = optimised_observables(ds, case)
             sub = ds.sel(case)
             fit = str(sub["fit_status"].values) if "fit_status" in sub else "-"
             rx = float(sub["opt_rx"].values) if "opt_rx" in sub else math.nan
             d = {k: (obs[k] - ref[k]) * 1e3 if ref else math.nan for k in ("tpcl_r", "tpcl_z")}
             ratio = obs["tpcl_elevation"] / ref["tpcl_elevation"] if ref else math.nan
             dz = contour_change(ds, case, base, ref["tpcl_r"]) if ref else math.nan
-            print(f"{_label(ds, case):<50} {fit:<12.12} {rx:8.4f} {1e3 * obs['tpcl_elevation']:8.2f} {ratio:7.3f} "
+            print(f"{hypothesis_label(ds, case):<50} {fit:<12.12} {rx:8.4f} {1e3 * obs['tpcl_elevation']:8.2f} {ratio:7.3f} "
                   f"{d['tpcl_r']:+8.1f} {d['tpcl_z']:+8.1f} {obs['contact_angle']:8.2f} "
                   f"{1e3 * obs['indentation']:9.1f} {dz:10.1f}")
 

@@ -81,7 +81,7 @@ def reference(ref: Path, study: str, case) -> dict | None:
             wall += float(ds["wall_time"])
             e_opt = float(ds["energy_physical"])
     used = f.get("energy_used") or []
-    return {"rx_opt": f["rx_opt"], "status": f["status"], "n": n, "newton": newton, "wall": wall, "energy": e_opt,
+    return {"study": study, "rx_opt": f["rx_opt"], "status": f["status"], "n": n, "newton": newton, "wall": wall, "energy": e_opt,
             "energy_fit": f.get("energy_opt", math.nan), "relative_residual": f.get("relative_residual", math.nan),
             "range": (max(used) - min(used)) if used else math.nan}
 
@@ -155,9 +155,7 @@ def observables(rows, args):
 
     print(f"\n{'study':<14} {'case':<34} " + " ".join(f"{h:>24}" for _, _, h in OBSERVABLES))
     for name, stem, res, _, _, ref in rows:
-        grid = args.reference / args.aliases.get(name, name) / "optimum" / f"{stem}.nc"
-        if not grid.exists():
-            grid = args.reference / name / "optimum" / f"{stem}.nc"
+        grid = args.reference / (ref["study"] if ref else name) / "optimum" / f"{stem}.nc"
         if res.status != "converged" or not grid.exists():
             continue
         a = xr.load_dataset(args.results / name / "search" / f"{stem}.nc") if args.results else None

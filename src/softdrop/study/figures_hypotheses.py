@@ -56,7 +56,7 @@ def is_base(ds, case) -> bool:
     return True
 
 
-def _observables(ds, case) -> dict[str, float]:
+def optimised_observables(ds, case) -> dict[str, float]:
     """Optimised observables of a case (grid minimum when there is no optimum)."""
     import numpy as np
 
@@ -70,7 +70,7 @@ def _observables(ds, case) -> dict[str, float]:
     return {n: math.nan for n in names}
 
 
-def _groups(ds):
+def hypothesis_groups(ds):
     """[(base case or None, [cases])] per combination of the non-hypothesis dimensions."""
     from softdrop.study.figures import case_dims, requested_cases
 
@@ -81,7 +81,7 @@ def _groups(ds):
     return [(next((c for c in cases if is_base(ds, c)), None), cases) for cases in groups.values()]
 
 
-def _label(ds, case):
+def hypothesis_label(ds, case):
     """``base model``, ``global G × 0.0625``, ``local s = 0.0625, w = 50 nm``, ``Λas = 300 mN/m``, …"""
     if is_base(ds, case):
         return "base model"
@@ -108,7 +108,7 @@ def fig_shapes(ds, nodes, out):
 
     from softdrop.study.figures import _finish, _global_limits, _no_data, case_label, draw_shape, shape_of, undeformed
 
-    groups = [(b, cs) for b, cs in _groups(ds) if cs][:3]
+    groups = [(b, cs) for b, cs in hypothesis_groups(ds) if cs][:3]
     if not groups:
         return _no_data(out, "no cases")
     fig, axes = plt.subplots(len(groups), 2, figsize=(13.0, 4.2 * len(groups)), squeeze=False,
@@ -127,7 +127,7 @@ def fig_shapes(ds, nodes, out):
             mine = base is not None and c == base
             color = "k" if mine else colors(i % 10)
             i += 0 if mine else 1
-            label = _label(ds, c) + (f" ({shp['note']})" if shp["note"] else "")
+            label = hypothesis_label(ds, c) + (f" ({shp['note']})" if shp["note"] else "")
             draw_shape(ax0, shp, color=color, lw=2.0 if mine else 1.1, label=label, alpha=1.0 if mine else 0.85)
             draw_shape(ax1, shp, color=color, lw=2.0 if mine else 1.1, mirror=False, scale=1e3, origin=origin)
         undeformed(ax0, ref["H"])
@@ -163,13 +163,13 @@ def fig_trends(ds, nodes, out):
 
     from softdrop.study.figures import _finish, _no_data, case_label
 
-    groups = [(b, cs) for b, cs in _groups(ds) if cs]
+    groups = [(b, cs) for b, cs in hypothesis_groups(ds) if cs]
     if not groups:
         return _no_data(out, "no cases")
     fig, axes = plt.subplots(len(groups), len(PANELS), figsize=(3.5 * len(PANELS), 3.6 * len(groups)), squeeze=False)
     for row, (base, cases) in zip(axes, groups):
-        ref = _observables(ds, base) if base is not None else None
-        values = {id(c): _observables(ds, c) for c in cases}
+        ref = optimised_observables(ds, base) if base is not None else None
+        values = {id(c): optimised_observables(ds, c) for c in cases}
         by_s = "softening_s" in cases[0] and len({c["softening_s"] for c in cases}) > 1 and "softening" not in cases[0]
         title = case_label(ds, cases[0], skip=[d for d in cases[0] if d not in ("substrate", "volume")])
         for ax, (name, ylabel, scale, shift) in zip(row, PANELS):
@@ -201,7 +201,7 @@ def fig_trends(ds, nodes, out):
                 xs = np.arange(len(others))
                 ax.plot(xs, [y(c) for c in others], "o", color="tab:blue")
                 ax.set_xticks(xs)
-                ax.set_xticklabels([_label(ds, c) for c in others], rotation=60, ha="right", fontsize=8)
+                ax.set_xticklabels([hypothesis_label(ds, c) for c in others], rotation=60, ha="right", fontsize=8)
             ax.set_ylabel(ylabel)
             ax.grid(alpha=0.3)
         row[0].set_title(title, fontsize=8, loc="left")

@@ -59,9 +59,14 @@ studies:
         G: [594.508, 1057.2, 1880.0, 3343.17, 5945.08, 10572.0, 18800.0]
         rx: {relative: [0.92, 0.95, 0.98, 1.01, 1.04, 1.07]}
       # H/R panel at R/ℓ = 0.1 and 1 (H/R = 5 is in the blocks above); the soft thin-layer corner
-      # R/ℓ ≤ 1e-2, H/R ≤ 0.3 does not converge (docs/numerics.md) and is left out
+      # R/ℓ ≤ 1e-2, H/R ≤ 0.3 does not converge (docs/numerics.md) and is left out. At R/ℓ = 0.1
+      # the optimum on H/R = 0.3 and 1 lies near 0.55 R (below the 0.6 R this grid started at
+      # before: `outside_grid`), hence a grid of its own
       - H: [0.05, 0.3, 1.0, 20.0]
-        G: [1.88, 18.8]
+        G: [1.88]
+        rx: {relative: [0.4, 0.47, 0.54, 0.61, 0.68, 0.75, 0.82]}
+      - H: [0.05, 0.3, 1.0, 20.0]
+        G: [18.8]
         rx: {relative: [0.6, 0.67, 0.74, 0.81, 0.88, 0.95, 1.02]}
     figures: [regime, energy_rx]
   regime_small:

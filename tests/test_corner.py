@@ -3,7 +3,7 @@ there. At R/ℓ = 1e-3 on a layer H = 0.3 R the droplet's Laplace pressure excee
 K = 1000 G, which K/2 (J − 1)² cannot carry (its largest restoring pressure is K, at J = 0), and
 the confined layer cannot flow away: the model has no stationary state with det F > 0. The
 relaxation must say so honestly — not converged, the cause named, the volume still exact — and
-the cause must go away when K is raised (docs/numerics.md, "The soft thin-layer corner")."""
+the pressure cause must go away when K is raised (docs/numerics.md, "The soft thin-layer corner")."""
 
 from __future__ import annotations
 
@@ -26,12 +26,16 @@ def corner_case(**kw) -> CaseSpec:
 
 
 def test_crushed_thin_layer_is_reported_not_converged_with_its_cause():
+    """The stiff start (softdrop.solver.relax) carries the droplet past the cap's pressure
+    (30 kPa > K = 18.8 kPa) until p < K, but the squeezed layer then folds (measured, coarse:
+    p = 15.3 kPa, 63 stiff steps, 105 Newton iterations) and the liquid's boundary crosses
+    itself: the status names both."""
     spec = corner_case()
     ds, model, result = run_case(spec, comm=MPI.COMM_SELF, quiet=True)
     assert not result.converged
-    # measured (coarse): p = 19.7 kPa against K = 18.8 kPa after 64 Newton iterations
-    assert result.pressure > model.params.K
-    assert "exceeds the substrate's bulk modulus" in result.status and "--K" in result.status
+    assert model.initial_pressure() > model.params.K and result.stiff_start_steps > 0
+    assert "folded substrate element" in result.status
+    assert "liquid's boundary folds or crosses the axis" in result.status and result.liquid_min_jacobian < 0
     assert ds.attrs["status"] == result.status
     assert abs(float(ds.volume_error)) <= 1e-12  # every accepted state keeps the exact volume
 
@@ -45,3 +49,13 @@ def test_the_pressure_cause_goes_away_with_a_stiffer_substrate():
     assert result.pressure < 0.1 * model.params.K
     assert "bulk modulus" not in result.status
 
+
+
+def test_without_the_stiff_start_the_pressure_is_named_as_the_cause():
+    """The flow from the cap without the stiff start crushes the layer while p > K (measured,
+    coarse: p = 19.7 kPa against K = 18.8 kPa after 64 Newton iterations); the status says so."""
+    spec = corner_case(stiff_start=False)
+    _, model, result = run_case(spec, comm=MPI.COMM_SELF, quiet=True)
+    assert not result.converged and result.stiff_start_steps == 0
+    assert result.pressure > model.params.K
+    assert "exceeds the substrate's bulk modulus" in result.status and "--K" in result.status

@@ -138,3 +138,32 @@ def test_bad_regime_input_is_refused_before_any_work():
         map_case(1e-4, 1.0, 0.0)  # softer than the solver is validated for
     with pytest.raises(ValueError, match="L"):
         CaseSpec.create("SG186", 0.85, 1.0, L=0.9)  # the wall inside the droplet
+
+
+def test_stiff_start_carries_a_droplet_whose_pressure_exceeds_K_to_the_physical_lens():
+    """Neumann set at R/ℓ = 1e-3 on r_x = R/2: the cap's initial pressure (59.7 kPa) is three times
+    the substrate's K = 1000 G = 18.8 kPa, which crushed the contact line's cells before the
+    substrate could flow (`failed`, folded elements). The stiff start (softdrop.solver.relax,
+    STIFF_START_PRESSURE) stiffens J − λ until p < K; the state it ends in is stationary for the
+    physical energy (a new relaxation from it changes nothing) and is the Neumann lens."""
+    from softdrop.solver.relax import Relaxation, Settings
+
+    lens = map_case(1e-3, 5.0, 40.0)  # R = 1 µm; the same droplet pinned on r_x = R/2:
+    spec = CaseSpec.create("SG186", lens.geometry.volume, 0.5, G=lens.G, H=5.0, theta_s=40.0, resolution="coarse")
+    ds, model, result = relax(spec)
+    K = model.params.K
+    assert result.stiff_start_steps > 0 and model.initial_pressure() > 3 * K
+    assert float(model.bulk_stiffening.value) == 0.0
+    assert 0 < result.pressure < K
+    energies = [h.energy for h in result.accepted]
+    assert all(b <= a + 1e-9 for a, b in zip(energies, energies[1:]))  # dropping ΔK ≥ 0 never raises it
+    assert abs(float(ds.volume_error)) <= 1e-12
+    alpha, _ = lens_angles(spec.tensions)  # 8.24°
+    assert float(ds.contact_angle) == pytest.approx(alpha, abs=0.5)  # measured (coarse): 8.52°
+    # measured (coarse): pR/γ_al = 0.752 against the lens's 0.749 (docs/regime-map.md)
+    assert float(ds.pressure) * 1.0 / spec.tensions.gamma_al == pytest.approx(0.749, abs=0.01)
+    again = Relaxation(model, Settings(quiet=True, max_steps=20, stiff_start=False)).run()
+    assert again.converged, again.status
+    assert again.history[-1].energy == pytest.approx(result.history[-1].energy, abs=1e-8)
+    # τ grows from its start to tau_stationary in ≈ 10 steps, none of which finds energy to release
+    assert max(abs(h.energy_change) for h in again.accepted[1:]) <= 1e-8

@@ -154,7 +154,8 @@ def run_case(spec: CaseSpec, comm=None, msh=None, quiet: bool = False, initial_g
     model.set_initial_guess()
     if initial_guess is not None:
         initial_guess(model)
-    relaxation = Relaxation(model, Settings(quiet=quiet, **spec.settings))
+    settings = {"stiff_start": initial_guess is None, **spec.settings}  # Settings.stiff_start
+    relaxation = Relaxation(model, Settings(quiet=quiet, **settings))
     result = relaxation.run()
     values, curves = observables(model)
     substrate = SubstrateFields(model)
@@ -167,6 +168,7 @@ def run_case(spec: CaseSpec, comm=None, msh=None, quiet: bool = False, initial_g
         result.converged, result.status = False, f"failed: {surface_failure}"
     values.update(
         pressure=result.pressure,
+        liquid_min_jacobian=result.liquid_min_jacobian,
         converged=float(result.converged),
         n_steps=result.n_steps,
         n_rejected=result.n_rejected,

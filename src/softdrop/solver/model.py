@@ -252,6 +252,11 @@ class DropletModel:
         else:  # λ = 1, D₀ = 0
             W_el = G / 2 * (I1_change - 2 * ufl.ln(1 + dJ))
         W_vol = K / 2 * (dJ - (lam - 1)) * (dJ + (lam - 1))
+        # A volumetric stiffening ΔK/2 (J − λ)² for the start of a relaxation whose droplet pressure
+        # exceeds K (softdrop.solver.relax, "stiff start"): it and its stress vanish in the far-field
+        # state, and ΔK = 0 in the physical energy (every reported energy and stationary state).
+        self.bulk_stiffening = fem.Constant(mesh, 0.0)  # ΔK (kPa)
+        W_vol = W_vol + self.bulk_stiffening / 2 * (dJ - (lam - 1)) ** 2
         self.far_field_density = {  # of the bulk moduli G₀, K₀ (times ∫ G/G₀ dx: modulus_volume)
             "elastic": params.G / 2 * (lam**2 - 1) if params.energy == "paper" else 0.0,
             "volumetric": params.K / 2 * (lam - 1) ** 2,

@@ -31,7 +31,9 @@ Step control: the trial step of ``minimising`` extrapolates the last two accepte
 in pseudo-time; τ grows by a factor that depends on how easily Newton converged (``minimising``)
 or on the ratio of the actual to the predicted energy decrease (``linearised``), and shrinks by 4
 on failure (Newton not converged, line search stalled, a MUMPS failure — which makes the
-preconditioner be rebuilt — or a folded element). The state is *stationary* when two consecutive
+preconditioner be rebuilt — or a folded substrate element; the liquid's interior is a
+parametrisation, and liquid cells folded during the flow are untangled at the end by
+:mod:`softdrop.solver.liquid_mesh`). The state is *stationary* when two consecutive
 accepted steps with τ ≥ ``tau_stationary`` (the dissipation then no longer constrains the state:
 a step relaxes every mode slower than 1e-3 capillary times) each change the energy by at most
 ``energy_tol``·E₀. A displacement criterion is no use: the interior liquid nodes carry no energy.
@@ -54,6 +56,8 @@ from petsc4py import PETSc
 
 from softdrop.core import registry
 from softdrop.solver import jit
+from softdrop.solver.liquid_mesh import LiquidMesh
+from softdrop.solver.mesh import LIQUID, SUBSTRATE
 from softdrop.solver.model import CELL_QUADRATURE_DEGREE, DropletModel
 
 #: Linear solver options (one place). MUMPS' ICNTL(14) raises the workspace estimate: the
@@ -86,6 +90,19 @@ VOLUME_TOLERANCE = 1e-14
 #: step and share the stopping rule; they reach the same stationary state (tested).
 SCHEMES = registry.SCHEMES
 
+#: Stiff start. K/2 (J − 1)² resists a pressure by at most K, and the droplet's initial Laplace
+#: pressure p₀ (the rigid cap on r_x) exceeds the default K = 1000 G for R/ℓ ≲ 3e-3: on such a
+#: liquid-like substrate the first steps crush the cells at the contact line (det F → 0) before the
+#: substrate can flow away from under the droplet by shear, although the sunk stationary state
+#: has p < K (pR/γ_al ≈ 0.7). If p₀ > STIFF_START_PRESSURE·K, the flow therefore starts with the
+#: volumetric stiffening ΔK/2 (J − λ)² of :class:`DropletModel` (ΔK = STIFF_START_FACTOR·p₀ − K,
+#: zero with its stress in the far-field state), and drops it at the first accepted state with
+#: p < K or, failing that, once that flow is stationary; the relaxation then
+#: continues on the physical energy, to which alone the stopping rule applies. Dropping a
+#: non-negative term never raises the energy. Measured in docs/numerics.md, "Stiff start".
+STIFF_START_PRESSURE = 0.5
+STIFF_START_FACTOR = 10.0
+
 
 @dataclass
 class Settings:
@@ -104,6 +121,9 @@ class Settings:
     linear_solver: str = "mumps"
     scheme: str = "linearised"
     quiet: bool = False
+    #: the stiff start (STIFF_START_PRESSURE) for a flow from the far-field state, whose
+    #: initial pressure is the cap's; off for a warm start (softdrop.solver.case.run_case).
+    stiff_start: bool = True
 
     def __post_init__(self):
         if self.scheme not in SCHEMES:
@@ -134,6 +154,9 @@ class RelaxationResult:
     time_linear_solve: float = 0.0
     time_line_search: float = 0.0
     pressure: float = math.nan  # the volume constraint's multiplier at the end (kPa)
+    liquid_min_jacobian: float = math.nan  # smallest det F in the liquid at the end
+    liquid_untangled: bool = False  # the liquid interior folded and was replaced (liquid_mesh)
+    stiff_start_steps: int = 0  # accepted steps with the stiff start's ΔK > 0 (STIFF_START_PRESSURE)
 
     @property
     def accepted(self) -> list[StepRecord]:
@@ -424,13 +447,31 @@ class Relaxation:
         (the literal energy's uniform pre-compression of a stiff substrate alone is ~G²/K·|Ω_s|)."""
         return self.settings.energy_tol * self.energy_scale + 1e-13 * abs(energy)
 
-    def min_jacobian(self) -> float:
-        """Smallest det F over the cell quadrature points (≤ 0: a folded element)."""
-        values = self._jacobian_expression.eval(self.model.mesh, np.arange(_num_owned_cells(self.model.mesh), dtype=np.int32))
-        local = float(values.min()) if values.size else math.inf
+    def min_jacobian(self, phase: int = SUBSTRATE) -> float:
+        """Smallest det F over the cell quadrature points of ``phase`` (SUBSTRATE or LIQUID;
+        ≤ 0: a folded element). Only a folded substrate cell is inadmissible: the liquid's
+        interior is a parametrisation (:mod:`softdrop.solver.liquid_mesh`)."""
         from mpi4py import MPI
 
+        cells = self.model.cell_tags.find(phase)
+        cells = cells[cells < _num_owned_cells(self.model.mesh)].astype(np.int32)
+        values = self._jacobian_expression.eval(self.model.mesh, cells)
+        local = float(values.min()) if values.size else math.inf
         return self.model.mesh.comm.allreduce(local, op=MPI.MIN)
+
+    def untangle_liquid(self) -> None:
+        """Replace a folded liquid interior by the harmonic one (:mod:`softdrop.solver.liquid_mesh`);
+        the energy, the volume and the boundary do not change. Records the smallest liquid det F
+        before and after in the result."""
+        res = self.result
+        res.liquid_min_jacobian = self.min_jacobian(LIQUID)
+        if res.liquid_min_jacobian <= 0:
+            LiquidMesh(self.model).untangle()
+            res.liquid_untangled = True
+            after = self.min_jacobian(LIQUID)
+            self._log(f"liquid interior folded during the flow (min det F {res.liquid_min_jacobian:.3g}): "
+                      f"replaced by its harmonic extension (min det F {after:.3g})")
+            res.liquid_min_jacobian = after
 
     # -- the pseudo-time loop ---------------------------------------------------------------
     def run(self) -> RelaxationResult:
@@ -453,6 +494,13 @@ class Relaxation:
                   f"{'tol/fJ':>9} {'newton':>6}  status (stationary after 2 steps with tau/tau_s >= 1, |dE| <= tol)")
         res.status = "max_steps"
         step = quiet_steps = 0
+        K = model.params.K
+        stiff = s.stiff_start and self.pressure > STIFF_START_PRESSURE * K
+        if stiff:
+            model.bulk_stiffening.value = STIFF_START_FACTOR * self.pressure - K
+            self._log(f"stiff start: initial pressure {self.pressure:.3g} kPa > {STIFF_START_PRESSURE:g} K = "
+                      f"{STIFF_START_PRESSURE * K:.3g} kPa; volumetric stiffening ΔK = {float(model.bulk_stiffening.value):.3g} kPa "
+                      "until the pressure falls below that")
         while step < s.max_steps:
             if time.perf_counter() - t_start > s.max_wall:
                 res.status = "max_wall"
@@ -481,8 +529,8 @@ class Relaxation:
                     self._newton()
                 else:
                     ratio = self._linearised_step()
-                if self.min_jacobian() <= 0:
-                    raise NewtonFailure("folded element (det F <= 0)")
+                if self.min_jacobian(SUBSTRATE) <= 0:
+                    raise NewtonFailure("folded substrate element (det F <= 0)")
                 energy_new = model.relative_energy()
                 if energy_new > energy + 100 * self._round_off(energy):
                     raise NewtonFailure("energy increased")
@@ -514,6 +562,13 @@ class Relaxation:
             previous = current
             have_previous = True
             tau_last = tau
+            if stiff:
+                res.stiff_start_steps += 1
+                if self.pressure < K or quiet_steps >= 2:
+                    stiff, quiet_steps = False, 0
+                    model.bulk_stiffening.value = 0.0
+                    self._log(f"stiff start ended after {res.stiff_start_steps} steps (pressure {self.pressure:.3g} kPa): "
+                              "the physical energy from here on")
             if quiet_steps >= 2:
                 res.converged, res.status = True, "converged"
                 break
@@ -525,6 +580,14 @@ class Relaxation:
             tau_ceiling *= 2  # the ceiling set by a rejection relaxes with every success
         if not res.converged:
             res.status += self._diagnosis()
+        self.untangle_liquid()
+        if res.liquid_min_jacobian <= 0:
+            # The harmonic map of a simple boundary onto a convex section does not fold: the
+            # interfaces themselves cross (each other or the axis), which no stationary state does.
+            cause = (f"the liquid's boundary folds or crosses the axis (its harmonic extension keeps "
+                     f"det F = {res.liquid_min_jacobian:.3g} < 0)")
+            res.status = f"failed: {cause}" if res.converged else f"{res.status}; {cause}"
+            res.converged = False
         res.wall_time = time.perf_counter() - t_start
         res.pressure = self.pressure
         self._log(

@@ -1,0 +1,92 @@
+"""The liquid's interior mesh is a parametrisation (softdrop.solver.liquid_mesh): replacing it by
+the harmonic extension of the boundary changes neither the energy nor the volume, reproduces an
+affine map, and unfolds the liquid cells that a droplet sinking into a soft substrate folds."""
+
+import dolfinx_solver  # noqa: F401
+import numpy as np
+import pytest
+
+from softdrop.solver.case import CaseSpec, run_case
+from softdrop.solver.liquid_mesh import LiquidMesh
+from softdrop.solver.mesh import LIQUID, create_mesh
+from softdrop.solver.model import DropletModel, Parameters
+from softdrop.solver.relax import Relaxation, Settings
+
+
+def sinking_droplet():
+    """A hybrid droplet on a liquid-like substrate (R/ℓ = 0.01, H/R = 5): it sinks by about its
+    radius and closes its liquid wedge at the contact line from 108° to ≈ 170°. With the tip
+    refined to 20 nm on coarse meshes the flow folds a liquid cell there (measured: min det F
+    −0.03 during the flow; before softdrop.solver.liquid_mesh the relaxation refused every such
+    step and ended `failed: time step below tau_min`)."""
+    return CaseSpec.create("SG186", 0.85738, 0.62, G=0.188, H=5.0, resolution="coarse", h_min=0.02)
+
+
+@pytest.fixture(scope="module")
+def sunk():
+    ds, model, result = run_case(sinking_droplet(), quiet=True)
+    return ds, model, result
+
+
+def free_local(mesh_map: LiquidMesh, model) -> np.ndarray:
+    offset = model.V.dofmap.index_map.local_range[0] * model.V.dofmap.index_map_bs
+    return mesh_map.free.getIndices() - offset
+
+
+def test_a_droplet_that_folds_its_liquid_mesh_converges_and_is_untangled(sunk):
+    ds, model, result = sunk
+    assert result.converged, result.status
+    assert result.liquid_untangled  # the flow folded the liquid: this test exercises the repair
+    assert result.liquid_min_jacobian > 0
+    assert float(ds.liquid_min_jacobian) == result.liquid_min_jacobian
+    assert abs(float(ds.volume_error)) < 1e-12
+    energies = [h.energy for h in result.accepted]
+    assert all(b <= a + 1e-9 for a, b in zip(energies, energies[1:]))  # energy never increases
+    # The sunk state: deeper than half the radius, the liquid wedge open beyond 150°.
+    assert float(ds.indentation) > 0.5
+    assert float(ds.liquid_angle) > 150
+
+
+def test_untangling_changes_no_energy_and_is_unique(sunk):
+    _, model, _ = sunk
+    liquid_mesh = LiquidMesh(model)
+    free = free_local(liquid_mesh, model)
+    assert liquid_mesh.n_free > 0
+    before = model.u.x.array.copy()
+    parts = model.energy_parts()
+    volume = model.liquid_volume()
+    # Scramble the interior: displacements of the order of the droplet fold the liquid.
+    rng = np.random.default_rng(7)
+    model.u.x.array[free] += 0.3 * rng.standard_normal(free.size)
+    model.u.x.scatter_forward()
+    relaxation = Relaxation(model, Settings(quiet=True))
+    assert relaxation.min_jacobian(LIQUID) < 0
+    scrambled = model.energy_parts()
+    for key in parts:  # the interior enters no energy ...
+        assert scrambled[key] == pytest.approx(parts[key], rel=1e-12, abs=1e-9), key
+    assert model.liquid_volume() == pytest.approx(volume, rel=1e-13)  # ... nor the volume
+    liquid_mesh.untangle()
+    after = model.u.x.array
+    fixed = np.setdiff1d(np.arange(before.size), free)
+    assert np.array_equal(after[fixed], before[fixed])  # the boundary and the substrate stay
+    np.testing.assert_allclose(after[free], before[free], rtol=0, atol=1e-10)  # the unique harmonic map
+    assert relaxation.min_jacobian(LIQUID) > 0
+    for key, value in model.energy_parts().items():
+        assert value == pytest.approx(parts[key], rel=1e-12, abs=1e-9), key
+
+
+def test_untangling_reproduces_an_affine_map():
+    """The harmonic extension of an affine boundary map (u_r = a r, u_z = c z + d, which keeps the
+    axis) is that map: P2 contains it exactly."""
+    from mpi4py import MPI
+
+    spec = CaseSpec.create("SG186", 0.85, 1.0, resolution="coarse")
+    model = DropletModel(create_mesh(MPI.COMM_WORLD, spec.geometry, spec.resolution), spec.geometry,
+                         Parameters.create(spec.G, spec.tensions))
+    model.u.interpolate(lambda x: np.vstack([0.2 * x[0], -0.3 * x[1] + 0.1]))
+    exact = model.u.x.array.copy()
+    liquid_mesh = LiquidMesh(model)
+    free = free_local(liquid_mesh, model)
+    model.u.x.array[free] = 0.0
+    liquid_mesh.untangle()
+    np.testing.assert_allclose(model.u.x.array, exact, rtol=0, atol=1e-12)

@@ -38,3 +38,9 @@ def test_invalid_config_stops_before_any_job(name, tmp_path):
     assert proc.returncode != 0, out
     assert f"invalid configuration: config key {key}:" in out, out[-3000:]
     assert not (tmp_path / "results").exists()  # no job ran
+
+
+def test_the_workflow_passes_snakemakes_linter(tmp_path):
+    """`snakemake --lint` on the project's Snakefile: no lint (a lint exits non-zero)."""
+    proc = snakemake(tmp_path, write_config(tmp_path, TINY), "--lint", profile=None, timeout=300)
+    assert "Congratulations, your workflow is in a good condition!" in proc.stdout + proc.stderr

@@ -36,7 +36,8 @@ MESH = os.path.join(RESULTS, "meshes", "{resolution}", "{mesh}.msh")
 RELAX = os.path.join(RESULTS, "{study}", "relax", "{case}", "rx{rx}.nc")
 FIT = os.path.join(RESULTS, "{study}", "fit", "{case}.json")
 OPTIMUM = os.path.join(RESULTS, "{study}", "optimum", "{case}.nc")
-# optimum: search (rule search, optimise.smk): result, optimum relaxation, iterate records
+# optimum = search (optimise.smk, one softdrop optimise job per case) writes a result, the optimum
+# relaxation and the iterate records
 SEARCH = os.path.join(RESULTS, "{study}", "search", "{case}.json")
 SEARCH_OPTIMUM = os.path.join(RESULTS, "{study}", "search", "{case}.nc")
 SEARCH_RECORDS = os.path.join(RESULTS, "{study}", "search", "{case}.iterates")

@@ -167,3 +167,20 @@ def test_stiff_start_carries_a_droplet_whose_pressure_exceeds_K_to_the_physical_
     assert again.history[-1].energy == pytest.approx(result.history[-1].energy, abs=1e-8)
     # τ grows from its start to tau_stationary in ≈ 10 steps, none of which finds energy to release
     assert max(abs(h.energy_change) for h in again.accepted[1:]) <= 1e-8
+
+
+def test_a_run_that_ends_during_the_stiff_start_reports_its_physical_energy():
+    """Capped at 3 steps the lens run above ends while ΔK > 0: its status says so, and its energy is
+    the physical energy of its state (the stiffening, which it would have added, is measurable there)."""
+    lens = map_case(1e-3, 5.0, 40.0)
+    spec = CaseSpec.create("SG186", lens.geometry.volume, 0.5, G=lens.G, H=5.0, theta_s=40.0, resolution="coarse",
+                           max_steps=3)
+    ds, model, result = run_case(spec, comm=MPI.COMM_SELF, quiet=True)
+    assert not result.converged and ds.attrs["status"].startswith("max_steps")
+    assert "during the stiff start" in result.status and result.stiff_start_steps >= 1
+    assert float(model.bulk_stiffening.value) == 0.0
+    physical = model.energy_parts()["volumetric"]
+    assert float(ds.energy_volumetric) == pytest.approx(physical, rel=1e-12)
+    model.bulk_stiffening.value = 10 * model.initial_pressure() - model.params.K
+    assert model.energy_parts()["volumetric"] > physical + 1e-6  # what a report without the reset would add
+    model.bulk_stiffening.value = 0.0

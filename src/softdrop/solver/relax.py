@@ -99,7 +99,9 @@ SCHEMES = registry.SCHEMES
 #: zero with its stress in the far-field state), and drops it at the first accepted state with
 #: p < K or, failing that, once that flow is stationary; the relaxation then
 #: continues on the physical energy, to which alone the stopping rule applies. Dropping a
-#: non-negative term never raises the energy. Measured in docs/numerics.md, "Stiff start".
+#: non-negative term never raises the energy. A run that ends before the stiff start does reports
+#: the physical energy of its state, and says so in its status. Measured in docs/numerics.md, "The
+#: liquid's interior mesh and the stiff start".
 STIFF_START_PRESSURE = 0.5
 STIFF_START_FACTOR = 10.0
 
@@ -500,7 +502,7 @@ class Relaxation:
             model.bulk_stiffening.value = STIFF_START_FACTOR * self.pressure - K
             self._log(f"stiff start: initial pressure {self.pressure:.3g} kPa > {STIFF_START_PRESSURE:g} K = "
                       f"{STIFF_START_PRESSURE * K:.3g} kPa; volumetric stiffening ΔK = {float(model.bulk_stiffening.value):.3g} kPa "
-                      "until the pressure falls below that")
+                      f"until the pressure falls below K = {K:.3g} kPa")
         while step < s.max_steps:
             if time.perf_counter() - t_start > s.max_wall:
                 res.status = "max_wall"
@@ -578,6 +580,9 @@ class Relaxation:
                 growth = 4.0 if 0.5 < ratio < 2.0 else 1.0 if ratio > 0.1 else 0.25
             tau = min(tau * growth, s.tau_max, max(tau, tau_ceiling) if growth > 1 else tau * growth)
             tau_ceiling *= 2  # the ceiling set by a rejection relaxes with every success
+        if stiff:  # the run ended before the stiff start did: report the physical energy of its state
+            model.bulk_stiffening.value = 0.0
+            res.status += f" (during the stiff start, {res.stiff_start_steps} steps)"
         if not res.converged:
             res.status += self._diagnosis()
         self.untangle_liquid()

@@ -184,3 +184,31 @@ def test_a_run_that_ends_during_the_stiff_start_reports_its_physical_energy():
     model.bulk_stiffening.value = 10 * model.initial_pressure() - model.params.K
     assert model.energy_parts()["volumetric"] > physical + 1e-6  # what a report without the reset would add
     model.bulk_stiffening.value = 0.0
+
+
+def test_stiff_start_term_vanishes_with_its_stress_in_the_far_field_state():
+    """ΔK/2 (J − λ)² changes neither the energy nor the gradient of the far-field state (so the
+    substrate away from the droplet is not driven by it), and stiffens any other state."""
+    from softdrop.solver.mesh import create_mesh
+    from softdrop.solver.model import DropletModel, Parameters
+    from softdrop.solver.relax import Relaxation, Settings
+
+    spec = map_case(1e-3, 5.0, 40.0)
+    model = DropletModel(create_mesh(MPI.COMM_SELF, spec.geometry, spec.resolution), spec.geometry,
+                         Parameters.create(spec.G, spec.tensions))
+    relaxation = Relaxation(model, Settings(quiet=True))
+    model.set_initial_guess()
+
+    def state():
+        return model.relative_energy(), relaxation.assemble_gradient().copy()
+
+    energy, gradient = state()
+    model.bulk_stiffening.value = 1e4  # kPa, 500 K
+    energy_stiff, gradient_stiff = state()
+    assert energy_stiff == pytest.approx(energy, abs=1e-12)
+    gradient_stiff.axpy(-1.0, gradient)
+    assert gradient_stiff.norm() <= 1e-12 * max(gradient.norm(), 1.0)
+    model.u.interpolate(lambda x: np.vstack([0.01 * x[0] * x[1], 0.02 * x[1] ** 2]))  # not the far field
+    stiffened = model.relative_energy()
+    model.bulk_stiffening.value = 0.0
+    assert stiffened > model.relative_energy() + 1e-6

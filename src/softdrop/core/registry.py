@@ -46,7 +46,7 @@ ENERGY_VARIANTS = ("paper", "stress-free")
 INITIAL_SHAPES = ("cap", "ellipse")
 #: Kelvin–Voigt schemes (softdrop.solver.relax)
 SCHEMES = ("linearised", "minimising")
-#: linear solvers (their PETSc options: softdrop.solver.relax.LINEAR_SOLVERS)
+#: linear solvers (their PETSc options: softdrop.solver.linalg.LINEAR_SOLVERS)
 LINEAR_SOLVERS = ("mumps", "superlu_dist")
 
 #: mesh-size overrides of a resolution preset: name -> (units, meaning); option ``--<name>``

@@ -30,10 +30,8 @@ from dolfinx.fem import petsc as fem_petsc
 from petsc4py import PETSc
 
 from softdrop.solver import jit
+from softdrop.solver.linalg import direct_solver
 from softdrop.solver.mesh import AXIS, GAMMA_AL, GAMMA_LS, LIQUID
-
-#: One LU factorisation of the liquid's Laplacian (MUMPS, as the relaxation's own solver).
-SOLVER_OPTIONS = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"}
 
 
 class LiquidMesh:
@@ -76,17 +74,7 @@ class LiquidMesh:
         A.mult(x, residual)  # (A u)_f = A_ff u_f + A_fc u_c
         A_ff = A.createSubMatrix(self.free, self.free)
         r_f = residual.getSubVector(self.free)
-        ksp = PETSc.KSP().create(self.model.mesh.comm)
-        ksp.setOperators(A_ff)
-        prefix = f"softdrop_liquid_{id(ksp)}_"
-        ksp.setOptionsPrefix(prefix)
-        opts = PETSc.Options()
-        for key, value in SOLVER_OPTIONS.items():
-            opts[f"{prefix}{key}"] = value
-        ksp.setFromOptions()
-        for key in SOLVER_OPTIONS:
-            del opts[f"{prefix}{key}"]
-        ksp.setErrorIfNotConverged(True)
+        ksp = direct_solver(self.model.mesh.comm, A_ff)  # one LU factorisation (MUMPS)
         delta = r_f.duplicate()
         ksp.solve(r_f, delta)
         residual.restoreSubVector(self.free, r_f)

@@ -56,26 +56,10 @@ from petsc4py import PETSc
 
 from softdrop.core import registry
 from softdrop.solver import jit
+from softdrop.solver.linalg import LINEAR_SOLVERS, direct_solver
 from softdrop.solver.liquid_mesh import LiquidMesh
 from softdrop.solver.mesh import LIQUID, SUBSTRATE
 from softdrop.solver.model import CELL_QUADRATURE_DEGREE, DropletModel
-
-#: Linear solver options (one place). MUMPS' ICNTL(14) raises the workspace estimate: the
-#: strongly graded meshes otherwise trigger INFOG(1) = -9 (workspace too small) at the first
-#: factorisation.
-LINEAR_SOLVERS: dict[str, dict[str, object]] = {
-    "mumps": {
-        "ksp_type": "preonly",
-        "pc_type": "lu",
-        "pc_factor_mat_solver_type": "mumps",
-        "mat_mumps_icntl_14": 200,
-    },
-    "superlu_dist": {
-        "ksp_type": "preonly",
-        "pc_type": "lu",
-        "pc_factor_mat_solver_type": "superlu_dist",
-    },
-}
 
 #: Relative tolerance |V/V⁰ − 1| to which every accepted state satisfies the volume constraint:
 #: a few tens of ulps, far below any physical effect and above the assembly's round-off. The
@@ -200,24 +184,15 @@ class Relaxation:
         self._jacobian_expression = jit.expression(
             model.J, _quadrature_points(model.mesh, CELL_QUADRATURE_DEGREE)
         )
+        owned = _num_owned_cells(model.mesh)
+        self._phase_cells = {phase: cells[cells < owned].astype(np.int32)
+                             for phase in (SUBSTRATE, LIQUID) for cells in [model.cell_tags.find(phase)]}
         self.result = RelaxationResult(False, "not started", 0, 0, 0, 0.0)
 
     # -- linear algebra ---------------------------------------------------------------------
     def create_linear_solver(self, A) -> PETSc.KSP:
         """A KSP on ``A`` with the options of ``LINEAR_SOLVERS[settings.linear_solver]``."""
-        ksp = PETSc.KSP().create(self.model.mesh.comm)
-        prefix = f"softdrop_{id(ksp)}_"
-        ksp.setOptionsPrefix(prefix)
-        opts = PETSc.Options()
-        options = LINEAR_SOLVERS[self.settings.linear_solver]
-        for key, value in options.items():
-            opts[f"{prefix}{key}"] = value
-        ksp.setFromOptions()
-        for key in options:
-            del opts[f"{prefix}{key}"]
-        ksp.setOperators(A)
-        ksp.setErrorIfNotConverged(True)
-        return ksp
+        return direct_solver(self.model.mesh.comm, A, self.settings.linear_solver)
 
     def _reset_linear_solver(self):
         """Rebuild the KSP: a failed MUMPS factorisation otherwise sticks to the PC."""
@@ -455,9 +430,7 @@ class Relaxation:
         interior is a parametrisation (:mod:`softdrop.solver.liquid_mesh`)."""
         from mpi4py import MPI
 
-        cells = self.model.cell_tags.find(phase)
-        cells = cells[cells < _num_owned_cells(self.model.mesh)].astype(np.int32)
-        values = self._jacobian_expression.eval(self.model.mesh, cells)
+        values = self._jacobian_expression.eval(self.model.mesh, self._phase_cells[phase])
         local = float(values.min()) if values.size else math.inf
         return self.model.mesh.comm.allreduce(local, op=MPI.MIN)
 

@@ -1,0 +1,41 @@
+"""Direct linear solvers: the PETSc options of each (one place) and a KSP built from them."""
+
+from __future__ import annotations
+
+import dolfinx_solver  # noqa: F401  (must precede petsc4py)
+from petsc4py import PETSc
+
+#: Linear solver options (one place). MUMPS' ICNTL(14) raises the workspace estimate: the
+#: strongly graded meshes otherwise trigger INFOG(1) = -9 (workspace too small) at the first
+#: factorisation.
+LINEAR_SOLVERS: dict[str, dict[str, object]] = {
+    "mumps": {
+        "ksp_type": "preonly",
+        "pc_type": "lu",
+        "pc_factor_mat_solver_type": "mumps",
+        "mat_mumps_icntl_14": 200,
+    },
+    "superlu_dist": {
+        "ksp_type": "preonly",
+        "pc_type": "lu",
+        "pc_factor_mat_solver_type": "superlu_dist",
+    },
+}
+
+
+def direct_solver(comm, A, name: str = "mumps") -> PETSc.KSP:
+    """A KSP on ``A`` with the options of ``LINEAR_SOLVERS[name]``, set under a prefix of its own
+    and removed from the global options database again; it raises if a solve fails."""
+    ksp = PETSc.KSP().create(comm)
+    prefix = f"softdrop_{id(ksp)}_"
+    ksp.setOptionsPrefix(prefix)
+    opts = PETSc.Options()
+    options = LINEAR_SOLVERS[name]
+    for key, value in options.items():
+        opts[f"{prefix}{key}"] = value
+    ksp.setFromOptions()
+    for key in options:
+        del opts[f"{prefix}{key}"]
+    ksp.setOperators(A)
+    ksp.setErrorIfNotConverged(True)
+    return ksp

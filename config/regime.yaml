@@ -41,6 +41,9 @@ studies:
     substrate: [SG186]
     volume: [0.85738]
     theta_s: [0.0, 40.0]
+    # each relaxation starts from the converged one at the same r_x of the nearest larger G
+    # (softdrop relax --warm-start): a droplet that sinks by its radius creeps from the flat start
+    continuation: G
     blocks:
       # R/ℓ = 1e-3 … 0.1: the droplet sinks by about R, r_x* ≈ 0.55–0.72 R
       - H: [5.0]
@@ -61,13 +64,17 @@ studies:
       # H/R panel at R/ℓ = 0.1 and 1 (H/R = 5 is in the blocks above); the soft thin-layer corner
       # R/ℓ ≤ 1e-2, H/R ≤ 0.3 does not converge (docs/numerics.md) and is left out. At R/ℓ = 0.1
       # the optimum on H/R = 0.3 and 1 lies near 0.55 R (below the 0.6 R this grid started at
-      # before: `outside_grid`), hence a grid of its own
+      # before: `outside_grid`), hence a grid of its own. The two grids share 0.61–0.82 R and one
+      # outer radius L = 3 × 1.03 R (the default would be 3 × the largest r_x of each), so that
+      # the continuation starts R/ℓ = 0.1 from R/ℓ = 1 there
       - H: [0.05, 0.3, 1.0, 20.0]
         G: [1.88]
+        L: 3.09
         rx: {relative: [0.4, 0.47, 0.54, 0.61, 0.68, 0.75, 0.82]}
       - H: [0.05, 0.3, 1.0, 20.0]
         G: [18.8]
-        rx: {relative: [0.6, 0.67, 0.74, 0.81, 0.88, 0.95, 1.02]}
+        L: 3.09
+        rx: {relative: [0.61, 0.68, 0.75, 0.82, 0.89, 0.96, 1.03]}
     figures: [regime, energy_rx]
   regime_small:
     title: "Regime map, small and coarse: Neumann ϑs = 40°, R/ℓ = 1e-3 and 10, H/R = 5 and 1"

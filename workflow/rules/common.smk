@@ -65,6 +65,8 @@ wildcard_constraints:
 
 # (study, case stem) -> Case
 CASES = {(s.name, c.stem): c for s in STUDIES.values() for c in s.cases}
+# study -> case stem -> Case
+STUDY_CASES = {s.name: {c.stem: c for c in s.cases} for s in STUDIES.values()}
 
 
 def case_of(wc):
@@ -157,6 +159,21 @@ def mesh_file(wc):
 def mesh_args(wc):
     """Every option of `softdrop mesh` for the mesh of wildcards (resolution, mesh)."""
     return MESH_ARGS[(wc.resolution, wc.mesh)]
+
+
+def warm_start_file(wc):
+    """The relaxation this one starts from (study key `continuation`: the same r_x of the nearest
+    case with a larger G, softdrop.study.config.CONTINUATIONS), or none."""
+    source = case_of(wc).warm_start_source(wc.rx, STUDY_CASES[wc.study])
+    return [] if source is None else [RELAX.format(study=wc.study, case=source, rx=wc.rx)]
+
+
+def state_args(wc, input):
+    """`softdrop relax` options of the continuation: --warm-start from the source relaxation,
+    --save-state when a case of smaller G may start from this one."""
+    warm = [input.warm] if isinstance(input.warm, str) else list(input.warm)
+    args = ["--save-state"] if case_of(wc).saves_state else []
+    return " ".join(args + [f"--warm-start {shlex.quote(f)}" for f in warm])
 
 
 def case_args(wc):

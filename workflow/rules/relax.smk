@@ -1,5 +1,6 @@
 # One relaxation per (study, case, r_x) on the shared mesh; the optimum relaxation at the
-# fitted r_x* lives in fit.smk. A relaxation that exits non-zero without a signal is recorded
+# fitted r_x* lives in fit.smk. A case with a continuation (config key `continuation`) starts
+# each relaxation from its neighbour's at the same r_x (input `warm`, the file's group `state`). A relaxation that exits non-zero without a signal is recorded
 # as a failed case (`softdrop record-failure`: NaN values, status naming the exit code and log)
 # when config `failures: record` (the default), so the study dataset still has it;
 # `failures: stop` and killed jobs (signals, also when the relaxation itself exits with an ordinary
@@ -9,6 +10,7 @@
 rule relax:
     input:
         mesh=mesh_file,
+        warm=warm_start_file,
     output:
         RELAX,
     log:
@@ -17,6 +19,7 @@ rule relax:
         launch=launch_prefix,
         args=relax_args,
         case=case_args,
+        state=state_args,
         on_failure=on_failure(),
         softdrop=SOFTDROP,
     conda:
@@ -35,7 +38,7 @@ rule relax:
         # this trap once the relaxation has exited, whatever its code (an MPI abort on SIGINT exits 15)
         trap 'exit 130' INT TERM
         rc=0
-        {params.launch} {params.softdrop} relax {params.args} --mesh {input.mesh} --out {output} > {log} 2>&1 || rc=$?
+        {params.launch} {params.softdrop} relax {params.args} {params.state} --mesh {input.mesh} --out {output} > {log} 2>&1 || rc=$?
         [ $rc -eq 0 ] || {params.softdrop} record-failure {output} --exit-code $rc \
             --on-failure {params.on_failure} --log {log} {params.case}
         """

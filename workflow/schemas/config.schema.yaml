@@ -181,92 +181,128 @@ $defs:
         description: 'solid opening angle theta_s of the Neumann construction (degree): list of values; default:
           0 (the substrate''s hybrid tensions; > 0: the Neumann construction at the substrate''s Young angle)'
       K:
-        type: array
-        minItems: 1
-        uniqueItems: true
-        items: {type: number, exclusiveMinimum: 0}
-        description: 'substrate bulk modulus K in K/2 (J - 1)^2 (the liquid is incompressible) (kPa): list of values
-          (a swept dimension)'
+        oneOf:
+        - {type: number, exclusiveMinimum: 0}
+        - type: array
+          minItems: 1
+          uniqueItems: true
+          items: {type: number, exclusiveMinimum: 0}
+        description: 'substrate bulk modulus K in K/2 (J - 1)^2 (the liquid is incompressible) (kPa): one number
+          (a constant of the block''s cases, not a dimension) or a list (a swept dimension)'
       L:
-        type: array
-        minItems: 1
-        uniqueItems: true
-        items: {type: number, exclusiveMinimum: 0}
-        description: 'outer radius L of the computational domain (um): list of values (a swept dimension)'
+        oneOf:
+        - {type: number, exclusiveMinimum: 0}
+        - type: array
+          minItems: 1
+          uniqueItems: true
+          items: {type: number, exclusiveMinimum: 0}
+        description: 'outer radius L of the computational domain (um): one number (a constant of the block''s cases,
+          not a dimension) or a list (a swept dimension)'
       gamma_as:
-        type: array
-        minItems: 1
-        uniqueItems: true
-        items: {type: number, exclusiveMinimum: 0}
-        description: 'substrate-air surface tension gamma_as (mN/m): list of values (a swept dimension)'
+        oneOf:
+        - {type: number, exclusiveMinimum: 0}
+        - type: array
+          minItems: 1
+          uniqueItems: true
+          items: {type: number, exclusiveMinimum: 0}
+        description: 'substrate-air surface tension gamma_as (mN/m): one number (a constant of the block''s cases,
+          not a dimension) or a list (a swept dimension)'
       gamma_al:
-        type: array
-        minItems: 1
-        uniqueItems: true
-        items: {type: number, exclusiveMinimum: 0}
-        description: 'liquid-air surface tension gamma_al (mN/m): list of values (a swept dimension)'
+        oneOf:
+        - {type: number, exclusiveMinimum: 0}
+        - type: array
+          minItems: 1
+          uniqueItems: true
+          items: {type: number, exclusiveMinimum: 0}
+        description: 'liquid-air surface tension gamma_al (mN/m): one number (a constant of the block''s cases,
+          not a dimension) or a list (a swept dimension)'
       gamma_ls:
-        type: array
-        minItems: 1
-        uniqueItems: true
-        items: {type: number, minimum: 0}
-        description: 'liquid-substrate surface tension gamma_ls (mN/m): list of values (a swept dimension)'
+        oneOf:
+        - {type: number, minimum: 0}
+        - type: array
+          minItems: 1
+          uniqueItems: true
+          items: {type: number, minimum: 0}
+        description: 'liquid-substrate surface tension gamma_ls (mN/m): one number (a constant of the block''s cases,
+          not a dimension) or a list (a swept dimension)'
       softening:
-        type: array
-        minItems: 1
-        uniqueItems: true
-        items:
-          type: string
+        oneOf:
+        - type: string
           enum: &id001 [none, local, skin]
+        - type: array
+          minItems: 1
+          uniqueItems: true
+          items:
+            type: string
+            enum: *id001
         description: 'shear-modulus profile G(X) (none, local: Gaussian around the reference contact point, skin:
-          soft layer below the surface): list of values (a swept dimension)'
+          soft layer below the surface): one number (a constant of the block''s cases, not a dimension) or a list
+          (a swept dimension)'
       softening_s:
-        type: array
-        minItems: 1
-        uniqueItems: true
-        items: {type: number, exclusiveMinimum: 0, maximum: 1}
+        oneOf:
+        - {type: number, exclusiveMinimum: 0, maximum: 1}
+        - type: array
+          minItems: 1
+          uniqueItems: true
+          items: {type: number, exclusiveMinimum: 0, maximum: 1}
         description: 'softened over bulk shear modulus s = G/G0 at the contact point (local) or in the skin layer
-          (skin) (1): list of values (a swept dimension)'
+          (skin) (1): one number (a constant of the block''s cases, not a dimension) or a list (a swept dimension)'
       softening_w:
-        type: array
-        minItems: 1
-        uniqueItems: true
-        items: {type: number, exclusiveMinimum: 0}
-        description: 'width w of the local softening exp(-|X - X_c|^2 / (2 w^2)) (um): list of values (a swept dimension)'
+        oneOf:
+        - {type: number, exclusiveMinimum: 0}
+        - type: array
+          minItems: 1
+          uniqueItems: true
+          items: {type: number, exclusiveMinimum: 0}
+        description: 'width w of the local softening exp(-|X - X_c|^2 / (2 w^2)) (um): one number (a constant of
+          the block''s cases, not a dimension) or a list (a swept dimension)'
       skin_depth:
-        type: array
-        minItems: 1
-        uniqueItems: true
-        items: {type: number, exclusiveMinimum: 0}
-        description: 'depth delta of the soft skin layer (um): list of values (a swept dimension)'
+        oneOf:
+        - {type: number, exclusiveMinimum: 0}
+        - type: array
+          minItems: 1
+          uniqueItems: true
+          items: {type: number, exclusiveMinimum: 0}
+        description: 'depth delta of the soft skin layer (um): one number (a constant of the block''s cases, not
+          a dimension) or a list (a swept dimension)'
       upsilon_as:
-        type: array
-        minItems: 1
-        uniqueItems: true
-        items: {type: number}
-        description: 'reference surface stress upsilon_as of the substrate-air interface (mN/m): list of values
-          (a swept dimension)'
+        oneOf:
+        - {type: number}
+        - type: array
+          minItems: 1
+          uniqueItems: true
+          items: {type: number}
+        description: 'reference surface stress upsilon_as of the substrate-air interface (mN/m): one number (a constant
+          of the block''s cases, not a dimension) or a list (a swept dimension)'
       upsilon_ls:
-        type: array
-        minItems: 1
-        uniqueItems: true
-        items: {type: number}
-        description: 'reference surface stress upsilon_ls of the liquid-substrate interface (mN/m): list of values
-          (a swept dimension)'
+        oneOf:
+        - {type: number}
+        - type: array
+          minItems: 1
+          uniqueItems: true
+          items: {type: number}
+        description: 'reference surface stress upsilon_ls of the liquid-substrate interface (mN/m): one number (a
+          constant of the block''s cases, not a dimension) or a list (a swept dimension)'
       Lambda_as:
-        type: array
-        minItems: 1
-        uniqueItems: true
-        items: {type: number}
+        oneOf:
+        - {type: number}
+        - type: array
+          minItems: 1
+          uniqueItems: true
+          items: {type: number}
         description: 'surface elastic modulus Lambda_as of the substrate-air interface (100 mN/m: 1 mN/m per percent
-          of stretch) (mN/m): list of values (a swept dimension)'
+          of stretch) (mN/m): one number (a constant of the block''s cases, not a dimension) or a list (a swept
+          dimension)'
       Lambda_ls:
-        type: array
-        minItems: 1
-        uniqueItems: true
-        items: {type: number}
+        oneOf:
+        - {type: number}
+        - type: array
+          minItems: 1
+          uniqueItems: true
+          items: {type: number}
         description: 'surface elastic modulus Lambda_ls of the liquid-substrate interface (100 mN/m: 1 mN/m per
-          percent of stretch) (mN/m): list of values (a swept dimension)'
+          percent of stretch) (mN/m): one number (a constant of the block''s cases, not a dimension) or a list (a
+          swept dimension)'
       rx: {$ref: '#/$defs/rx'}
   study:
     type: object
@@ -461,6 +497,11 @@ $defs:
           percent of stretch) (mN/m): one number (a constant of the study) or a list (a swept dimension, token ''Lls''
           in the case stem); default: 0'
       rx: {$ref: '#/$defs/rx'}
+      continuation:
+        enum: [null, G]
+        description: 'G: every relaxation of the r_x grid starts from the converged relaxation at the same r_x of
+          the case with the next larger G that has this r_x (every other parameter equal; softdrop relax --warm-start);
+          the others, and every relaxation when null, from the far-field state'
       blocks:
         type: array
         items: {$ref: '#/$defs/block'}

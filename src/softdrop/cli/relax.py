@@ -22,6 +22,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="one Newton iteration per Kelvin–Voigt step (default) or full minimisation of each step")
     parser.add_argument("--quiet", action="store_true", help="no progress output")
     parser.add_argument("--out", required=True, metavar="FILE.nc", help="netCDF output")
+    parser.add_argument("--save-state", action="store_true", help="also store the final displacement in the "
+                        "output's netCDF group `state`, for --warm-start of other relaxations")
+    parser.add_argument("--warm-start", metavar="FILE.nc", help="start from the state stored in FILE.nc by --save-state "
+                        "(a relaxation of the same V, r_x, H and L, e.g. the neighbour in G: continuation); the "
+                        "far-field start if that relaxation did not converge or the warm start does not")
     parser.add_argument("--fields", metavar="DIR", help="also write ParaView folders (VTX): displacement, subdomain "
                         "tags, the substrate's stretch; written together with --out (both or neither)")
 
@@ -43,14 +48,19 @@ def run(args: argparse.Namespace) -> int:
         return 2
     from softdrop.solver.case import run_case
     from softdrop.solver.fields import write_outputs
+    from softdrop.solver.warmstart import relax_from_state, saved_state
 
     try:
-        ds, model, result = run_case(spec, msh=args.mesh, quiet=args.quiet)
+        if args.warm_start:
+            ds, model, result = relax_from_state(spec, args.warm_start, msh=args.mesh, quiet=args.quiet)
+        else:
+            ds, model, result = run_case(spec, msh=args.mesh, quiet=args.quiet)
     except ValueError as err:  # e.g. a mesh file made for another geometry
         print(f"softdrop relax: error: {err}", file=sys.stderr)
         return 2
+    state = saved_state(spec, model, result) if args.save_state else None
     try:
-        write_outputs(ds, args.out, model, args.fields)
+        write_outputs(ds, args.out, model, args.fields, state=state)
     except OSError as err:  # e.g. the disk filled up: neither output is left behind
         print(f"softdrop relax: error: writing --out {args.out}"
               + (f" and --fields {args.fields}" if args.fields else "") + f" failed: {err}", file=sys.stderr)

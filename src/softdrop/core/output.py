@@ -63,6 +63,8 @@ SCALARS: dict[str, tuple[str, str]] = {
     "n_steps": ("1", "accepted pseudo-time steps"),
     "n_rejected": ("1", "rejected pseudo-time steps"),
     "n_newton": ("1", "Newton iterations (linear solves) in total"),
+    "warm_start": ("1", "1 if the relaxation started from a converged neighbour's state (continuation), 0 from the far-field state"),
+    "n_newton_wasted": ("1", "Newton iterations of a warm start that did not converge and was replaced by the relaxation from the far-field state (not in n_newton)"),
     "wall_time": ("s", "wall time of the relaxation"),
     "n_dofs": ("1", "displacement degrees of freedom"),
 }
@@ -70,9 +72,9 @@ SCALARS: dict[str, tuple[str, str]] = {
 #: Variables that count or flag: stored as 32-bit integers (in a study, where cells without a
 #: relaxation are missing, with the fill value INTEGER_FILL); flags carry CF flag_values and
 #: flag_meanings (and no units).
-INTEGERS = ("converged", "n_steps", "n_rejected", "n_newton", "n_dofs", "arc_fit_points", "history_newton")
+INTEGERS = ("converged", "n_steps", "n_rejected", "n_newton", "warm_start", "n_newton_wasted", "n_dofs", "arc_fit_points", "history_newton")
 INTEGER_FILL = -1
-FLAGS = {"converged": ((0, 1), "not_converged converged")}
+FLAGS = {"converged": ((0, 1), "not_converged converged"), "warm_start": ((0, 1), "far_field neighbour")}
 
 
 def integer_attrs(name: str, attrs: dict) -> dict:

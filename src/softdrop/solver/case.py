@@ -173,6 +173,8 @@ def run_case(spec: CaseSpec, comm=None, msh=None, quiet: bool = False, initial_g
         n_steps=result.n_steps,
         n_rejected=result.n_rejected,
         n_newton=result.n_newton,
+        warm_start=int(initial_guess is not None),
+        n_newton_wasted=0,
         wall_time=result.wall_time,
         n_dofs=model.V.dofmap.index_map.size_global * model.V.dofmap.index_map_bs,
     )

@@ -169,11 +169,13 @@ def write_fields(model, directory, substrate: SubstrateFields | None = None) -> 
             writer.write(0.0)
 
 
-def write_outputs(ds, out, model, fields_dir=None, substrate: SubstrateFields | None = None) -> None:
+def write_outputs(ds, out, model, fields_dir=None, substrate: SubstrateFields | None = None, state=None) -> None:
     """Write the relaxation's netCDF file ``out`` and (``fields_dir``) its ParaView folders so
     that either both exist, complete, or neither does (:func:`softdrop.core.atomic.atomic_outputs`;
-    the .nc appears last). Collective: every rank calls it; the fields are written by all ranks,
-    the .nc and the renames by rank 0."""
+    the .nc appears last). ``state`` (rank 0: the Dataset of
+    :func:`softdrop.solver.warmstart.state_dataset`) goes into the .nc's group
+    :data:`~softdrop.solver.warmstart.STATE_GROUP`, for warm starts of other jobs. Collective:
+    every rank calls it; the fields are written by all ranks, the .nc and the renames by rank 0."""
     import os
 
     from mpi4py import MPI
@@ -191,6 +193,10 @@ def write_outputs(ds, out, model, fields_dir=None, substrate: SubstrateFields | 
         if comm.rank == 0:
             try:
                 to_netcdf(ds, tmps[-1])
+                if state is not None:
+                    from softdrop.solver.warmstart import STATE_GROUP
+
+                    state.to_netcdf(tmps[-1], mode="a", group=STATE_GROUP, engine="netcdf4")
             except Exception as err:  # noqa: BLE001  (re-raised below, after the other ranks know)
                 error = err
         if not comm.allreduce(error is None, op=MPI.LAND):

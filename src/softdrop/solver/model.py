@@ -204,6 +204,7 @@ class DropletModel:
         self.V = fem.functionspace(mesh, ("Lagrange", 2, (2,)))
         self.u = fem.Function(self.V, name="displacement")
         self.u_old = fem.Function(self.V, name="displacement_previous")
+        self.pressure_guess: float | None = None  # a warm start's pressure (kPa): initial_pressure
         self.tau = fem.Constant(mesh, 1.0)
 
         x = ufl.SpatialCoordinate(mesh)
@@ -376,8 +377,12 @@ class DropletModel:
 
     def initial_pressure(self) -> float:
         """Laplace pressure 2γ_al/R (kPa) of the rigid spherical cap of volume V on the base
-        radius r_x: the first estimate of the volume constraint's multiplier."""
+        radius r_x: the first estimate of the volume constraint's multiplier (a warm start's
+        ``pressure_guess`` instead, when set: softdrop.solver.warmstart)."""
         from softdrop.core.geometry import cap_curvature_radius
+
+        if self.pressure_guess is not None:
+            return self.pressure_guess
 
         return 2 * self.params.tensions.gamma_al / cap_curvature_radius(self.geometry.volume, self.geometry.rx)
 

@@ -17,6 +17,8 @@ warm start reaches the cold start's energy.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import dolfinx_solver  # noqa: F401  (must precede dolfinx)
 import numpy as np
 from dolfinx import fem
@@ -40,3 +42,193 @@ def map_displacement(u_new: fem.Function, u_old: fem.Function, rx: float) -> Non
     data = fem.create_interpolation_data(u_new.function_space, u_old.function_space, cells, padding=PADDING * rx)
     u_new.interpolate_nonmatching(u_old, cells, data)
     u_new.x.scatter_forward()
+
+
+# -- a relaxation's state on disk: warm starts across jobs (continuation in G) ---------------------
+#: netCDF group of a relaxation file that holds its state (``softdrop relax --save-state``); the
+#: root group, which xarray and the study's collect step read, is unchanged
+STATE_GROUP = "state"
+
+
+@dataclass(frozen=True)
+class NodalState:
+    """A P2 displacement on its reference mesh, in serial form: the node coordinates X (n × 2, µm),
+    the displacement at the nodes (n × 2, µm), the cells' six nodes in basix order (m × 6: the
+    three vertices, then the edge opposite each vertex) and the pressure (kPa)."""
+
+    nodes: np.ndarray
+    displacement: np.ndarray
+    cells: np.ndarray
+    pressure: float
+
+    def evaluate(self, points: np.ndarray) -> np.ndarray:
+        """The displacement at ``points`` (k × 2, reference coordinates, µm): the P2 polynomial of
+        the cell that holds each point. A point outside every cell (new boundary nodes on the
+        ellipse lie outside the old polygon by O(h²)) takes the polynomial of the cell, among those
+        around its nearest node, that it lies least outside of."""
+        from matplotlib.tri import Triangulation
+        from scipy.spatial import cKDTree
+
+        vertices = self.cells[:, :3]
+        triangulation = Triangulation(self.nodes[:, 0], self.nodes[:, 1], vertices)
+        cell = np.asarray(triangulation.get_trifinder()(points[:, 0], points[:, 1]), dtype=np.int64)
+        outside = np.flatnonzero(cell < 0)
+        if outside.size:
+            _, nearest = cKDTree(self.nodes).query(points[outside])
+            for k, node in zip(outside, nearest):
+                around = np.flatnonzero((self.cells == node).any(axis=1))
+                worst = [self._barycentric(c, points[k : k + 1]).min() for c in around]
+                cell[k] = around[int(np.argmax(worst))]
+        l0, l1, l2 = self._barycentric(cell, points).T
+        basis = np.stack([l0 * (2 * l0 - 1), l1 * (2 * l1 - 1), l2 * (2 * l2 - 1),
+                          4 * l1 * l2, 4 * l0 * l2, 4 * l0 * l1], axis=1)  # basix P2 triangle
+        return np.einsum("kj,kjc->kc", basis, self.displacement[self.cells[cell]])
+
+    def _barycentric(self, cell, points: np.ndarray) -> np.ndarray:
+        """Barycentric coordinates (k × 3) of ``points`` in the straight triangles ``cell``."""
+        x = self.nodes[self.cells[np.atleast_1d(cell), :3]]  # k × 3 × 2
+        e1, e2, d = x[:, 1] - x[:, 0], x[:, 2] - x[:, 0], points - x[:, 0]
+        det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+        l1 = (d[:, 0] * e2[:, 1] - d[:, 1] * e2[:, 0]) / det
+        l2 = (e1[:, 0] * d[:, 1] - e1[:, 1] * d[:, 0]) / det
+        return np.stack([1 - l1 - l2, l1, l2], axis=1)
+
+
+def gather_state(model, pressure: float) -> NodalState | None:
+    """The model's displacement as a :class:`NodalState` on rank 0 (None on the other ranks).
+    Collective."""
+    V = model.V
+    imap, bs = V.dofmap.index_map, V.dofmap.index_map_bs
+    owned = imap.size_local
+    cells = np.arange(model.mesh.topology.index_map(model.mesh.topology.dim).size_local, dtype=np.int32)
+    local_to_global = imap.local_to_global(np.arange(owned + imap.num_ghosts, dtype=np.int32))
+    parts = (
+        local_to_global[:owned],
+        V.tabulate_dof_coordinates()[:owned, :2],
+        model.u.x.array[: owned * bs].reshape(-1, bs),
+        local_to_global[V.dofmap.list[cells]],
+    )
+    gathered = model.mesh.comm.gather(parts, root=0)
+    if model.mesh.comm.rank != 0:
+        return None
+    n = imap.size_global
+    nodes, displacement = np.empty((n, 2)), np.empty((n, bs))
+    for index, x, u, _ in gathered:
+        nodes[index], displacement[index] = x, u
+    return NodalState(nodes, displacement, np.concatenate([c for *_, c in gathered]).astype(np.int64), pressure)
+
+
+def saved_state(spec, model, result):
+    """The relaxation's final state as the Dataset of its file's STATE_GROUP (rank 0; None on the
+    other ranks), with what a warm start checks: convergence, status, G and the reference geometry.
+    Collective."""
+    state = gather_state(model, result.pressure)
+    if state is None:
+        return None
+    geometry = spec.attributes()
+    return state_dataset(state, converged=int(result.converged), status=result.status, G=spec.G,
+                         **{key: float(geometry[key]) for key in SAME_GEOMETRY})
+
+
+def state_dataset(state: NodalState, **attrs):
+    """The state as an xarray Dataset (the STATE_GROUP of a relaxation file)."""
+    import xarray as xr
+
+    node, cell = ("node",), ("cell", "cell_node")
+    return xr.Dataset(
+        {
+            "node_r": (node, state.nodes[:, 0], {"units": "um", "long_name": "reference radius of the P2 node"}),
+            "node_z": (node, state.nodes[:, 1], {"units": "um", "long_name": "reference height of the P2 node"}),
+            "u_r": (node, state.displacement[:, 0], {"units": "um", "long_name": "radial displacement"}),
+            "u_z": (node, state.displacement[:, 1], {"units": "um", "long_name": "vertical displacement"}),
+            "cells": (cell, state.cells.astype(np.int32), {"long_name": "P2 nodes of each triangle (basix order)"}),
+            "pressure": ((), state.pressure, {"units": "kPa", "long_name": "liquid pressure (volume multiplier)"}),
+        },
+        attrs=attrs,
+    )
+
+
+def read_state(path) -> tuple[NodalState, dict]:
+    """The state (and its attributes: ``converged``, ``G``, …) stored in a relaxation file."""
+    import xarray as xr
+
+    with xr.open_dataset(path, group=STATE_GROUP) as ds:
+        state = NodalState(
+            np.column_stack([ds.node_r.values, ds.node_z.values]),
+            np.column_stack([ds.u_r.values, ds.u_z.values]),
+            ds.cells.values.astype(np.int64),
+            float(ds.pressure),
+        )
+        return state, dict(ds.attrs)
+
+
+def set_displacement(model, state: NodalState) -> None:
+    """Start ``model`` from ``state`` at the same reference points (a different mesh of the same
+    reference geometry: a neighbour in G meshes for its own ℓ); the Dirichlet values are kept
+    exactly and the pressure estimate is the state's."""
+    points = model.V.tabulate_dof_coordinates()[:, :2]  # every local node, ghosts included
+    model.u.x.array[:] = state.evaluate(points).reshape(-1)
+    for bc in model.bcs:
+        bc.set(model.u.x.array)  # the homogeneous Dirichlet values, exactly
+    model.u.x.scatter_forward()
+    model.pressure_guess = state.pressure
+
+
+#: reference-geometry attributes a state must share with the case it starts (relative tolerance)
+SAME_GEOMETRY = ("volume", "rx", "H", "L")
+
+
+def relax_from_state(spec, path, msh=None, quiet: bool = False):
+    """``run_case(spec)`` started from the state in relaxation file ``path`` (continuation: a
+    neighbour in G of the same reference geometry, softdrop.study.config). The far-field start
+    is used instead when that relaxation did not converge, and replaces a warm start that does
+    not converge (its Newton iterations are reported as ``n_newton_wasted``). Raises ValueError
+    when the file has no state or another reference geometry. Returns run_case's triple."""
+    import dataclasses
+    import math
+
+    import xarray as xr
+
+    from softdrop.solver.case import run_case
+
+    log = _log(spec, quiet)
+    try:
+        with xr.open_dataset(path) as relaxation:
+            converged, status = int(relaxation["converged"]), relaxation.attrs.get("status", "unknown")
+    except (OSError, KeyError, ValueError) as err:
+        raise ValueError(f"--warm-start: {path} is no relaxation file: {err}") from None
+    if not converged:  # a failed neighbour (also one recorded by softdrop record-failure) has no state
+        log(f"warm start: {path} did not converge ({status}); relaxing from the far-field state")
+        return run_case(spec, msh=msh, quiet=quiet)
+    try:
+        state, attrs = read_state(path)
+    except (OSError, KeyError, ValueError) as err:
+        raise ValueError(f"--warm-start: {path} holds no relaxation state (written by softdrop relax "
+                         f"--save-state): {err}") from None
+    geometry = spec.attributes()
+    for key in SAME_GEOMETRY:
+        if not math.isclose(float(attrs[key]), float(geometry[key]), rel_tol=1e-9):
+            raise ValueError(f"--warm-start: {path} is a relaxation with {key} = {attrs[key]}, this case has "
+                             f"{key} = {geometry[key]}: a warm start needs the same reference geometry")
+    log(f"warm start from {path} (G = {attrs['G']} kPa, pressure {state.pressure:.4g} kPa)")
+    warm = dataclasses.replace(spec, settings={**spec.settings, "tau_initial": WARM_TAU_INITIAL})
+    ds, model, result = run_case(warm, msh=msh, quiet=quiet, initial_guess=lambda m: set_displacement(m, state))
+    if result.converged:
+        return ds, model, result
+    wasted = result.n_newton
+    log(f"warm start: {result.status} after {wasted} Newton iterations; relaxing from the far-field state")
+    ds, model, result = run_case(spec, msh=msh, quiet=quiet)
+    ds["n_newton_wasted"] = ds["n_newton_wasted"].copy(data=np.int32(wasted))
+    return ds, model, result
+
+
+def _log(spec, quiet):
+    import sys
+
+    from mpi4py import MPI
+
+    def log(message):
+        if not quiet and MPI.COMM_WORLD.rank == 0:
+            print(message, file=sys.stderr, flush=True)
+
+    return log

@@ -29,7 +29,7 @@ import itertools
 import json
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from softdrop.core import registry
 from softdrop.core.atomic import atomic_write
@@ -51,6 +51,14 @@ GRID_FIGURES = ("energy_rx", "shapes_rx")
 
 #: solver options a study may override
 SOLVER_KEYS = ("energy", "max_steps", "max_wall", "quiet", "extra_args")
+
+#: the continuations a study or block may ask for (key ``continuation``): ``G`` starts every
+#: relaxation of a case's r_x grid from the converged relaxation at the same r_x of the case with
+#: the next larger G in the same block (every other parameter equal; ``softdrop relax
+#: --warm-start``), the largest G from the far-field state: the stationary state of a softer
+#: substrate is a small change of a stiffer one's, where the cold start of a droplet that sinks
+#: by its own radius creeps (docs/numerics.md, "Continuation in G")
+CONTINUATIONS = ("G",)
 
 
 class ConfigError(ValueError):
@@ -133,6 +141,15 @@ class Case:
     rx_coords: tuple[float, ...]
     cap_radius: float = math.nan
     lambda_c: str | None = None
+    #: continuation (:data:`CONTINUATIONS`): the stems of the cases a relaxation at r_x may start
+    #: from, nearest first (the first with r_x in its grid), and whether this case's relaxations
+    #: store their state for another case
+    warm_start_from: tuple[str, ...] = ()
+    saves_state: bool = False
+
+    def warm_start_source(self, rx: str, cases: Mapping[str, "Case"]) -> str | None:
+        """The stem of the case whose relaxation at ``rx`` starts this case's, or None."""
+        return next((stem for stem in self.warm_start_from if rx in cases[stem].rx), None)
 
     @property
     def stem(self) -> str:
@@ -269,6 +286,21 @@ def _block_cases(name: str, key: str, block: dict, dims: tuple[str, ...], kinds:
     return cases
 
 
+def _continue_in_G(cases: dict[str, Case]) -> dict[str, Case]:
+    """The study's cases with the continuation in G set (:data:`CONTINUATIONS`): a chain is the
+    cases whose parameters other than G agree; each case lists the chain's larger-G cases,
+    nearest first, of which a relaxation at r_x starts from the first that has r_x in its grid."""
+    chains: dict[tuple, list[Case]] = {}
+    for c in cases.values():
+        chains.setdefault(tuple(sorted((k, v) for k, v in c.values.items() if k != "G")), []).append(c)
+    for chain in chains.values():
+        chain.sort(key=lambda c: float(c.values["G"]), reverse=True)
+        for i, c in enumerate(chain):
+            stiffer = tuple(other.stem for other in reversed(chain[:i]))
+            cases[c.stem] = replace(c, warm_start_from=stiffer, saves_state=i < len(chain) - 1)
+    return cases
+
+
 def expand_study(name: str, spec: dict, config: dict | None = None) -> Study:
     """Expand a (schema-validated) study config into its cases.
 
@@ -303,6 +335,11 @@ def expand_study(name: str, spec: dict, config: dict | None = None) -> Study:
             if c.stem in cases:
                 raise ConfigError(key, f"case {c.stem} appears twice in study {name}")
             cases[c.stem] = c
+    if spec.get("continuation") == "G":
+        if search:
+            raise ConfigError(f"studies.{name}.continuation", "continues along the r_x grid, which optimum: search "
+                              "does not have")
+        cases = _continue_in_G(cases)
     coords = {d: sorted({c.coords[d] for c in cases.values()}) for d in dims}
     coords["rx"] = sorted({v for c in cases.values() for v in c.rx_coords})
     for kind in spec.get("figures", []):

@@ -150,3 +150,20 @@ def test_parallel_curves_are_complete_and_match(runs, key):
     print(f"\n  Γ_al: max normal offset {normal.max():.2e} µm, max tangential slide {along.max():.2e} µm")
     assert normal.max() <= 1e-9, "Γ_al of the parallel run is not the serial curve"
     assert along.max() <= 1e-8, "Γ_al nodes slid along the interface"
+
+
+def test_state_saved_by_two_ranks_restarts_a_serial_relaxation_where_it_stopped(tmp_path):
+    """``--save-state`` gathers the P2 displacement of every rank into one serial field: a serial
+    relaxation of the same case started from it (``--warm-start``) begins at the parallel run's
+    stationary energy and volume, and stays there."""
+    args = ["--volume", "0.85", "--rx", "1.0", "--resolution", "coarse", "--quiet"]
+    relax([*args, "--save-state"], tmp_path / "mpi.nc", RANKS)
+    relax([*args, "--warm-start", str(tmp_path / "mpi.nc")], tmp_path / "restart.nc", None)
+    with xr.open_dataset(tmp_path / "mpi.nc") as par, xr.open_dataset(tmp_path / "restart.nc") as restart, \
+            xr.open_dataset(tmp_path / "mpi.nc", group="state") as state:
+        assert state.sizes["node"] * 2 == int(par.n_dofs)  # every node once
+        assert int(restart.warm_start) == 1 and int(restart.converged) == 1
+        start, end = restart.history_energy.values[0], float(restart.energy)
+        assert start == pytest.approx(float(par.energy), abs=1e-8)  # the gathered state is the parallel one
+        assert end == pytest.approx(float(par.energy), abs=5e-9) and end <= start + 1e-9
+        assert abs(float(restart.volume_error)) < 1e-12

@@ -264,3 +264,42 @@ def test_L_in_a_study_and_in_its_resolution_preset_conflict():
     with pytest.raises(sd.ConfigError) as err:
         validate(cfg)
     assert err.value.key == "studies.s.L"
+
+
+def test_continuation_in_G_chains_the_cases_that_differ_only_in_G():
+    cfg = {"studies": {"s": {"substrate": ["SG186"], "volume": [0.85], "continuation": "G", "blocks": [
+        {"H": [5.0], "G": [20.0, 2.0], "rx": [0.8, 0.9]},
+        {"H": [5.0], "G": [1.0], "rx": [0.7, 0.8]},
+        {"H": [1.0], "G": [2.0, 0.5], "L": 3.0, "rx": [0.8, 0.9]},  # a block constant: not a dimension
+    ]}}}
+    (st,) = validate(cfg).values()
+    assert st.dims == ("substrate", "volume", "H", "G", "theta_s")
+    cases = {(c.values["H"], c.values["G"]): c for c in st.cases}
+    stems = {c.stem: c for c in st.cases}
+
+    def source(H, G, rx):
+        stem = cases[(H, G)].warm_start_source(rx, stems)
+        return None if stem is None else (stems[stem].values["H"], stems[stem].values["G"])
+
+    assert source("5", "20", "0.8") is None  # the chain's stiffest case starts from the far field
+    assert source("5", "2", "0.9") == ("5", "20")
+    assert source("5", "1", "0.8") == ("5", "2")  # the nearest larger G, across blocks
+    assert source("5", "1", "0.7") is None  # no larger G has this r_x
+    assert source("1", "0.5", "0.9") == ("1", "2") and source("1", "2", "0.8") is None  # its own chain (H, L)
+    assert cases[("1", "2")].values["L"] == "3"
+    assert [cases[k].saves_state for k in (("5", "20"), ("5", "2"), ("5", "1"), ("1", "2"), ("1", "0.5"))] == \
+        [True, True, False, True, False]
+    cfg["studies"]["s"].pop("continuation")  # the default: every relaxation from the far field
+    assert all(not c.warm_start_from and not c.saves_state for c in validate(cfg)["s"].cases)
+
+
+def test_continuation_needs_an_r_x_grid():
+    cfg = with_("studies.s.continuation", "G")
+    cfg["studies"]["s"].update(optimum="search", figures=[])
+    cfg["studies"]["s"].pop("rx")
+    with pytest.raises(sd.ConfigError) as err:
+        validate(cfg)
+    assert err.value.key == "studies.s.continuation"
+    with pytest.raises(sd.ConfigError) as err:
+        validate(with_("studies.s.continuation", "K"))
+    assert err.value.key == "studies.s.continuation"

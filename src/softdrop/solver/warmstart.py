@@ -13,6 +13,13 @@ above the stationary energy (coarse SG186 V = 0.85 µm³, r_x 0.98 → 0.99 µm:
 reaches the cold start's state to every printed digit. Newton iterations (warm vs cold) and the
 choice of :data:`MAX_DISTANCE`: docs/numerics.md, "Warm starts"; tests/test_optimum.py checks that a
 warm start reaches the cold start's energy.
+
+Across jobs (continuation in G, ``softdrop relax --save-state`` / ``--warm-start``): a relaxation's
+final displacement is gathered into a serial :class:`NodalState` (P2 nodes, values, cells) and stored
+in the netCDF group :data:`STATE_GROUP` of its file; another relaxation of the same reference
+geometry evaluates it at its own nodes (:func:`set_displacement`: exact for every P2 field of the old
+mesh, any number of ranks on either side) and relaxes from there (:func:`relax_from_state`).
+Measurements: docs/numerics.md, "Continuation in G"; tests/test_continuation.py.
 """
 
 from __future__ import annotations
@@ -64,7 +71,7 @@ class NodalState:
     def evaluate(self, points: np.ndarray) -> np.ndarray:
         """The displacement at ``points`` (k × 2, reference coordinates, µm): the P2 polynomial of
         the cell that holds each point. A point outside every cell (new boundary nodes on the
-        ellipse lie outside the old polygon by O(h²)) takes the polynomial of the cell, among those
+        curved liquid boundary lie outside the old polygon by O(h²)) takes the polynomial of the cell, among those
         around its nearest node, that it lies least outside of."""
         from matplotlib.tri import Triangulation
         from scipy.spatial import cKDTree

@@ -83,9 +83,6 @@ def test_warm_start_from_the_stiffer_neighbour_reaches_the_cold_state(neighbour)
     assert cold.converged and warm.converged, (cold.status, warm.status)
     assert int(warm_ds["warm_start"]) == 1 and int(cold_ds["warm_start"]) == 0
     assert int(warm_ds["n_newton_wasted"]) == 0
-    # the cap's pressure on r_x = 0.5 µm (≈ 61 kPa) exceeds K/2 = 500 G here: the far-field start stiffens,
-    # the warm start (from a state near its own pressure) does not (Settings.stiff_start)
-    assert cold.stiff_start_steps > 0 and warm.stiff_start_steps == 0
     # the same stationary state to far below the discretisation error. On this coarse mesh the two starts end
     # 4.9e-4 fJ apart (warm lower; indentation 1.12020 vs 1.11967 µm; a 1000× tighter energy_tol moves neither):
     # two neighbouring discrete stationary states; at `default` the chains agree to 1e-6 fJ
@@ -105,8 +102,8 @@ def test_warm_start_falls_back_and_refuses_clearly(neighbour, tmp_path):
     from softdrop.solver.warmstart import relax_from_state, saved_state
 
     # another reference geometry: refused before any relaxation, naming the option and the parameter
-    with pytest.raises(ValueError, match=r"--warm-start: .* volume = 0.85738, this case has volume = 0.9"):
-        relax_from_state(CaseSpec.create(**{**CASE, "G": G_SOFT, "volume": 0.9}), neighbour, quiet=True)
+    with pytest.raises(ValueError, match=r"--warm-start: .* rx = 0.5, this case has rx = 0.55"):
+        relax_from_state(CaseSpec.create(**{**CASE, "G": G_SOFT, "rx": 0.55}), neighbour, quiet=True)
     # a relaxation file without a state
     spec = CaseSpec.create(**{**CASE, "G": G_STIFF, "max_steps": 3})
     ds, model, result = run_case(spec, quiet=True)
@@ -128,20 +125,3 @@ def test_warm_start_falls_back_and_refuses_clearly(neighbour, tmp_path):
     replaced_ds, _, replaced = relax_from_state(capped, neighbour, quiet=True)
     assert int(replaced_ds["warm_start"]) == 0 and int(replaced_ds["n_newton_wasted"]) >= 2
     assert replaced.n_newton == run_case(capped, quiet=True)[2].n_newton
-
-
-def test_optimum_starts_from_the_grid_point_below_it(neighbour):
-    """An optimum relaxation at r_x* starts from the grid relaxation at the largest r_x below it
-    (softdrop.study.config.Case.optimum_warm_start): the old ridge then lies under the new liquid,
-    and the relaxation reaches the far-field start's state."""
-    from softdrop.solver.case import CaseSpec, run_case
-    from softdrop.solver.warmstart import relax_from_state
-
-    spec = CaseSpec.create(**{**CASE, "G": G_STIFF, "rx": 0.53})
-    cold_ds, _, cold = run_case(spec, quiet=True)
-    warm_ds, _, warm = relax_from_state(spec, neighbour, quiet=True)  # the state at r_x = 0.5 µm
-    assert cold.converged and warm.converged and int(warm_ds["warm_start"]) == 1
-    assert float(warm_ds.energy) == pytest.approx(float(cold_ds.energy), abs=2e-3)
-    assert float(warm_ds.indentation) == pytest.approx(float(cold_ds.indentation), abs=2e-3)
-    assert float(warm_ds.tpcl_r) == pytest.approx(float(cold_ds.tpcl_r), abs=1e-6)  # the contact line of r_x = 0.53 µm
-    assert abs(float(warm_ds.volume_error)) < 1e-12

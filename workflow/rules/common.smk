@@ -170,7 +170,7 @@ def warm_start_file(wc):
 
 def state_args(wc, input):
     """`softdrop relax` options of the continuation: --warm-start from the source relaxation,
-    --save-state for a softer case or the case's optimum to start from this one."""
+    --save-state when a case of smaller G may start from this one."""
     warm = [input.warm] if isinstance(input.warm, str) else list(input.warm)
     args = ["--save-state"] if case_of(wc).saves_state else []
     return " ".join(args + [f"--warm-start {shlex.quote(f)}" for f in warm])
@@ -192,13 +192,10 @@ def optimum_args(wc, input):
     case = case_of(wc)
     ok = fit["status"] == "ok"
     rx = fmt(fit["rx_opt"]) if ok else None
-    # a continuation starts the optimum from the grid relaxation just below r_x* (Case.optimum_warm_start)
-    below = case.optimum_warm_start(float(rx)) if ok else None
-    warm = f" --warm-start {shlex.quote(RELAX.format(study=wc.study, case=case.stem, rx=below))}" if below else ""
     return {
         "ok": int(ok),
         "case": case.args(rx),
-        "relax": f"{case.args(rx)} {STUDY_RELAX_OPTIONS[wc.study]}{warm}",
+        "relax": f"{case.args(rx)} {STUDY_RELAX_OPTIONS[wc.study]}",
         "mesh": f"{case.mesh_args(rx)} {RESOLUTION_OPTIONS[wc.study]}" if ok else "",
         "status": shlex.quote(f"not relaxed: fit status {fit['status']}: {fit['message']}"),
     }

@@ -196,8 +196,7 @@ def write_outputs(ds, out, model, fields_dir=None, substrate: SubstrateFields | 
                 if state is not None:
                     from softdrop.solver.warmstart import STATE_GROUP
 
-                    compressed = {name: {"zlib": True, "complevel": 4} for name, v in state.data_vars.items() if v.ndim}
-                    state.to_netcdf(tmps[-1], mode="a", group=STATE_GROUP, engine="netcdf4", encoding=compressed)
+                    state.to_netcdf(tmps[-1], mode="a", group=STATE_GROUP, engine="netcdf4")
             except Exception as err:  # noqa: BLE001  (re-raised below, after the other ranks know)
                 error = err
         if not comm.allreduce(error is None, op=MPI.LAND):

@@ -134,7 +134,7 @@ def saved_state(spec, model, result):
         return None
     geometry = spec.attributes()
     return state_dataset(state, converged=int(result.converged), status=result.status, G=spec.G,
-                         rx=float(geometry["rx"]), **{key: float(geometry[key]) for key in SAME_GEOMETRY})
+                         **{key: float(geometry[key]) for key in SAME_GEOMETRY})
 
 
 def state_dataset(state: NodalState, **attrs):
@@ -181,16 +181,13 @@ def set_displacement(model, state: NodalState) -> None:
     model.pressure_guess = state.pressure
 
 
-#: reference-geometry attributes a state must share with the case it starts (relative tolerance);
-#: r_x may differ (the optimum at r_x* starts from the grid point below it: the state is taken at
-#: the same reference points, and its ridge lies |Δr_x| inside the new contact line)
-SAME_GEOMETRY = ("volume", "H", "L")
+#: reference-geometry attributes a state must share with the case it starts (relative tolerance)
+SAME_GEOMETRY = ("volume", "rx", "H", "L")
 
 
 def relax_from_state(spec, path, msh=None, quiet: bool = False):
     """``run_case(spec)`` started from the state in relaxation file ``path`` (continuation: a
-    neighbour in G of the same reference geometry, or the grid point below an optimum's r_x*,
-    softdrop.study.config). The far-field start
+    neighbour in G of the same reference geometry, softdrop.study.config). The far-field start
     is used instead when that relaxation did not converge, and replaces a warm start that does
     not converge (its Newton iterations are reported as ``n_newton_wasted``). Raises ValueError
     when the file has no state or another reference geometry. Returns run_case's triple."""
@@ -220,7 +217,7 @@ def relax_from_state(spec, path, msh=None, quiet: bool = False):
         if not math.isclose(float(attrs[key]), float(geometry[key]), rel_tol=1e-9):
             raise ValueError(f"--warm-start: {path} is a relaxation with {key} = {attrs[key]}, this case has "
                              f"{key} = {geometry[key]}: a warm start needs the same reference geometry")
-    log(f"warm start from {path} (G = {attrs['G']} kPa, r_x = {attrs['rx']} µm, pressure {state.pressure:.4g} kPa)")
+    log(f"warm start from {path} (G = {attrs['G']} kPa, pressure {state.pressure:.4g} kPa)")
     warm = dataclasses.replace(spec, settings={**spec.settings, "tau_initial": WARM_TAU_INITIAL})
     ds, model, result = run_case(warm, msh=msh, quiet=quiet, initial_guess=lambda m: set_displacement(m, state))
     if result.converged:

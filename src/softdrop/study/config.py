@@ -143,24 +143,13 @@ class Case:
     lambda_c: str | None = None
     #: continuation (:data:`CONTINUATIONS`): the stems of the cases a relaxation at r_x may start
     #: from, nearest first (the first with r_x in its grid), and whether this case's relaxations
-    #: store their state (for a softer case, and for this case's optimum relaxation)
+    #: store their state for another case
     warm_start_from: tuple[str, ...] = ()
     saves_state: bool = False
 
     def warm_start_source(self, rx: str, cases: Mapping[str, "Case"]) -> str | None:
         """The stem of the case whose relaxation at ``rx`` starts this case's, or None."""
         return next((stem for stem in self.warm_start_from if rx in cases[stem].rx), None)
-
-    def optimum_warm_start(self, rx_opt: float) -> str | None:
-        """The grid point (text) whose relaxation starts this case's optimum relaxation at
-        ``rx_opt`` (µm) under a continuation: the largest r_x ≤ r_x*, or None. A start from below
-        converges to the far-field start's state (the old ridge then lies under the liquid); one
-        from above leaves the old ridge on the free substrate surface and folds its cells
-        (docs/numerics.md, "Continuation in G")."""
-        if not self.saves_state:
-            return None
-        below = [rx for rx in self.rx if float(rx) <= rx_opt]
-        return max(below, key=float) if below else None
 
     @property
     def stem(self) -> str:
@@ -300,9 +289,7 @@ def _block_cases(name: str, key: str, block: dict, dims: tuple[str, ...], kinds:
 def _continue_in_G(cases: dict[str, Case]) -> dict[str, Case]:
     """The study's cases with the continuation in G set (:data:`CONTINUATIONS`): a chain is the
     cases whose parameters other than G agree; each case lists the chain's larger-G cases,
-    nearest first, of which a relaxation at r_x starts from the first that has r_x in its grid.
-    Every relaxation stores its state: a softer case, or the case's own optimum relaxation
-    (:meth:`Case.optimum_warm_start`), may start from it."""
+    nearest first, of which a relaxation at r_x starts from the first that has r_x in its grid."""
     chains: dict[tuple, list[Case]] = {}
     for c in cases.values():
         chains.setdefault(tuple(sorted((k, v) for k, v in c.values.items() if k != "G")), []).append(c)
@@ -310,7 +297,7 @@ def _continue_in_G(cases: dict[str, Case]) -> dict[str, Case]:
         chain.sort(key=lambda c: float(c.values["G"]), reverse=True)
         for i, c in enumerate(chain):
             stiffer = tuple(other.stem for other in reversed(chain[:i]))
-            cases[c.stem] = replace(c, warm_start_from=stiffer, saves_state=True)
+            cases[c.stem] = replace(c, warm_start_from=stiffer, saves_state=i < len(chain) - 1)
     return cases
 
 

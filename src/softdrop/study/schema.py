@@ -110,9 +110,8 @@ def _resolutions() -> dict:
 def _continuation() -> dict:
     return {"enum": [None, *CONTINUATIONS], "description": (
         "G: every relaxation of the r_x grid starts from the converged relaxation at the same r_x of the case "
-        "with the next larger G that has this r_x (every other parameter equal; softdrop relax --warm-start), "
-        "and the optimum at r_x* from the case's grid relaxation at the largest r_x <= r_x*; the others, and "
-        "every relaxation when null, from the far-field state")}
+        "with the next larger G that has this r_x (every other parameter equal; softdrop relax --warm-start); "
+        "the others, and every relaxation when null, from the far-field state")}
 
 
 def _study() -> dict:

@@ -83,6 +83,9 @@ def test_warm_start_from_the_stiffer_neighbour_reaches_the_cold_state(neighbour)
     assert cold.converged and warm.converged, (cold.status, warm.status)
     assert int(warm_ds["warm_start"]) == 1 and int(cold_ds["warm_start"]) == 0
     assert int(warm_ds["n_newton_wasted"]) == 0
+    # the cap's pressure on r_x = 0.5 µm (≈ 61 kPa) exceeds K/2 = 500 G here: the far-field start stiffens,
+    # the warm start (from a state near its own pressure) does not (Settings.stiff_start)
+    assert cold.stiff_start_steps > 0 and warm.stiff_start_steps == 0
     # the same stationary state to far below the discretisation error. On this coarse mesh the two starts end
     # 4.9e-4 fJ apart (warm lower; indentation 1.12020 vs 1.11967 µm; a 1000× tighter energy_tol moves neither):
     # two neighbouring discrete stationary states; at `default` the chains agree to 1e-6 fJ

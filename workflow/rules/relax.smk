@@ -1,8 +1,9 @@
 # One relaxation per (study, case, r_x) on the shared mesh; the optimum relaxation at the
 # fitted r_x* lives in fit.smk. A case with a continuation (config key `continuation`) starts
-# each relaxation from its neighbour's at the same r_x (input `warm`, the file's group `state`). A relaxation that exits non-zero without a signal is recorded
-# as a failed case (`softdrop record-failure`: NaN values, status naming the exit code and log)
-# when config `failures: record` (the default), so the study dataset still has it;
+# each relaxation from its neighbour's at the same r_x (input `warm`, the file's group `state`).
+# A relaxation that exits non-zero without a signal is recorded as a failed case (`softdrop
+# record-failure`: NaN values, status naming the exit code and log) when config `failures: record`
+# (the default), so the study dataset still has it;
 # `failures: stop` and killed jobs (signals, also when the relaxation itself exits with an ordinary
 # code after one) fail as usual and leave no output (every writer writes to a temporary name and renames).
 

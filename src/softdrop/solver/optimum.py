@@ -29,7 +29,7 @@ def _evaluation(ds) -> sr.Evaluation:
         rx=float(ds["rx"]), energy=float(ds["energy_physical"]) if "energy_physical" in ds else math.nan,
         derivative=float(ds["contact_line_force"]) if "contact_line_force" in ds else math.nan,
         converged=bool("converged" in ds and float(ds["converged"]) == 1),
-        n_newton=int(ds.get("n_newton", 0) or 0) + int(ds.attrs.get("search_wasted_newton", 0)),
+        n_newton=int(ds.get("n_newton", 0) or 0) + int(ds.get("n_newton_wasted", 0) or 0),
         status=str(ds.attrs.get("status", "")), wall_time=float(ds["wall_time"]) if "wall_time" in ds else 0.0,
     )
 
@@ -74,7 +74,7 @@ def run_search(kwargs: dict, records: str | Path, settings: sr.Settings | None =
     from softdrop.core.output import write_netcdf
     from softdrop.solver.case import CaseSpec, run_case
     from softdrop.solver.shape_derivative import contact_line_force
-    from softdrop.solver.warmstart import MAX_DISTANCE, WARM_TAU_INITIAL, map_displacement
+    from softdrop.solver.warmstart import MAX_DISTANCE, map_displacement, relax_warm
 
     settings = settings or sr.Settings()
     log = sys.stderr if log is None else log  # looked up per call: a stream bound at import may be closed since
@@ -104,28 +104,20 @@ def run_search(kwargs: dict, records: str | Path, settings: sr.Settings | None =
                 if int(stale.stem[4:]) >= k:
                     stale.unlink()
         spec = CaseSpec.create(**kwargs, rx=rx)
-        guess = None
         near = min(states, key=lambda r: abs(r - rx)) if warm and states else None
         if near is not None and abs(near - rx) <= MAX_DISTANCE * r0:
             old_model = states[near][0]
-            spec = CaseSpec.create(**kwargs, rx=rx, tau_initial=WARM_TAU_INITIAL)
-
-            def guess(model, old_model=old_model):
-                map_displacement(model.u, old_model.u, rx)
-        ds, model, result = run_case(spec, quiet=quiet, initial_guess=guess)
-        wasted = 0
-        if guess is not None and not result.converged:  # a warm start that fails is retried cold
-            wasted = result.n_newton
-            print(f"search: iterate {k} at r_x = {rx:.6g} µm: warm start {result.status} after {wasted} Newton "
-                  "iterations; relaxing from the far-field state", file=log, flush=True)
-            guess = None
-            spec = CaseSpec.create(**kwargs, rx=rx)
+            ds, model, result = relax_warm(
+                spec, lambda m, old=old_model: map_displacement(m.u, old.u, rx), quiet=quiet,
+                log=lambda message, k=k: print(f"search: iterate {k} at r_x = {rx:.6g} µm: {message}", file=log,
+                                               flush=True))
+        else:
             ds, model, result = run_case(spec, quiet=quiet)
+        warm_started = bool(int(ds["warm_start"]))
         g = contact_line_force(model) if result.converged else math.nan
         ds["contact_line_force"] = xr.Variable((), g, {"units": "fJ/um", "long_name": (
             "dE/dr_x of the stationary state: configurational force on the pinned contact line")})
-        ds.attrs["warm_start"] = "none" if guess is None else f"rx {near:.6g}"
-        ds.attrs["search_wasted_newton"] = wasted  # Newton iterations of a failed warm start
+        ds.attrs["warm_start_rx"] = f"{near:.6g}" if warm_started else "none"  # µm: the neighbour it started from
         write_netcdf(ds, path)
         ev = _evaluation(ds)
         points.append(ev)
@@ -134,7 +126,7 @@ def run_search(kwargs: dict, records: str | Path, settings: sr.Settings | None =
             states[rx] = (model, spec)
         print(f"search: iterate {k} at r_x = {rx:.6g} µm: {result.status}, E_phys = {ev.energy:.9f} fJ, "
               f"dE/dr_x = {g:.6g} fJ/µm, {result.n_newton} Newton iterations"
-              f"{'' if guess is None else f' (warm start from r_x = {near:.6g} µm)'}, {result.wall_time:.1f} s",
+              f"{f' (warm start from r_x = {near:.6g} µm)' if warm_started else ''}, {result.wall_time:.1f} s",
               file=log, flush=True)
     res = sr.result(points, proposal, c0, settings)
     print(f"search: {res.status}: {res.message}", file=log, flush=True)

@@ -191,14 +191,13 @@ def relax_from_state(spec, path, msh=None, quiet: bool = False):
     is used instead when that relaxation did not converge, and replaces a warm start that does
     not converge (its Newton iterations are reported as ``n_newton_wasted``). Raises ValueError
     when the file has no state or another reference geometry. Returns run_case's triple."""
-    import dataclasses
     import math
 
     import xarray as xr
 
     from softdrop.solver.case import run_case
 
-    log = _log(spec, quiet)
+    log = _log(quiet)
     try:
         with xr.open_dataset(path) as relaxation:
             converged, status = int(relaxation["converged"]), relaxation.attrs.get("status", "unknown")
@@ -218,18 +217,31 @@ def relax_from_state(spec, path, msh=None, quiet: bool = False):
             raise ValueError(f"--warm-start: {path} is a relaxation with {key} = {attrs[key]}, this case has "
                              f"{key} = {geometry[key]}: a warm start needs the same reference geometry")
     log(f"warm start from {path} (G = {attrs['G']} kPa, pressure {state.pressure:.4g} kPa)")
+    return relax_warm(spec, lambda m: set_displacement(m, state), msh=msh, quiet=quiet, log=log)
+
+
+def relax_warm(spec, start, *, msh=None, quiet: bool = False, log=None):
+    """``run_case(spec)`` from the state ``start(model)`` sets (τ₀ = :data:`WARM_TAU_INITIAL`, no
+    stiff start). A warm start that does not converge is replaced by the far-field start; its
+    Newton iterations are the result's ``n_newton_wasted``, and ``log(message)`` is told. The one
+    warm-start driver of the search (softdrop.solver.optimum) and the continuation."""
+    import dataclasses
+
+    from softdrop.solver.case import run_case
+
     warm = dataclasses.replace(spec, settings={**spec.settings, "tau_initial": WARM_TAU_INITIAL})
-    ds, model, result = run_case(warm, msh=msh, quiet=quiet, initial_guess=lambda m: set_displacement(m, state))
+    ds, model, result = run_case(warm, msh=msh, quiet=quiet, initial_guess=start)
     if result.converged:
         return ds, model, result
     wasted = result.n_newton
-    log(f"warm start: {result.status} after {wasted} Newton iterations; relaxing from the far-field state")
+    if log is not None:
+        log(f"warm start: {result.status} after {wasted} Newton iterations; relaxing from the far-field state")
     ds, model, result = run_case(spec, msh=msh, quiet=quiet)
     ds["n_newton_wasted"] = ds["n_newton_wasted"].copy(data=np.int32(wasted))
     return ds, model, result
 
 
-def _log(spec, quiet):
+def _log(quiet):
     import sys
 
     from mpi4py import MPI

@@ -52,10 +52,10 @@ GRID_FIGURES = ("energy_rx", "shapes_rx")
 #: solver options a study may override
 SOLVER_KEYS = ("energy", "max_steps", "max_wall", "quiet", "extra_args")
 
-#: the continuations a study or block may ask for (key ``continuation``): ``G`` starts every
-#: relaxation of a case's r_x grid from the converged relaxation at the same r_x of the case with
-#: the next larger G in the same block (every other parameter equal; ``softdrop relax
-#: --warm-start``), the largest G from the far-field state: the stationary state of a softer
+#: the continuations a study may ask for (key ``continuation``): ``G`` starts every relaxation of
+#: a case's r_x grid from the converged relaxation at the same r_x of the nearest case with a
+#: larger G that has this r_x, in any block (every other parameter equal; ``softdrop relax
+#: --warm-start``), the others from the far-field state: the stationary state of a softer
 #: substrate is a small change of a stiffer one's, where the cold start of a droplet that sinks
 #: by its own radius creeps (docs/numerics.md, "Continuation in G")
 CONTINUATIONS = ("G",)

@@ -33,8 +33,11 @@ or on the ratio of the actual to the predicted energy decrease (``linearised``),
 on failure (Newton not converged, line search stalled, a MUMPS failure — which makes the
 preconditioner be rebuilt — or a folded substrate element; the liquid's interior is a
 parametrisation, and liquid cells folded during the flow are untangled at the end by
-:mod:`softdrop.solver.liquid_mesh`). The state is *stationary* when two consecutive
-accepted steps with τ ≥ ``tau_stationary`` (the dissipation then no longer constrains the state:
+:mod:`softdrop.solver.liquid_mesh`). A rejected step sets a ceiling of half its τ on the next
+growth, which doubles with every later success; in ``linearised`` so does an accepted step that
+needed backtracking or whose ratio is ≤ 0.1 (τ × 0.25 as well): without that memory the creep of
+a soft substrate cycles τ through the same failing value every few steps. The state is
+*stationary* when two consecutive accepted steps with τ ≥ ``tau_stationary`` (the dissipation then no longer constrains the state:
 a step relaxes every mode slower than 1e-3 capillary times) each change the energy by at most
 ``energy_tol``·E₀. A displacement criterion is no use: the interior liquid nodes carry no energy.
 A step or wall-time cap ends the run with an honest "not converged" status. The measurements
@@ -547,12 +550,17 @@ class Relaxation:
             if quiet_steps >= 2:
                 res.converged, res.status = True, "converged"
                 break
+            # A step accepted only after backtracking (ratio −1) or with a quadratic model that failed
+            # (ratio ≤ 0.1) was too long: like a rejection it shrinks τ and sets the ceiling.
+            poor = s.scheme == "linearised" and ratio <= 0.1
             if s.scheme == "minimising":
                 growth = 8.0 if newton_its <= 3 else 4.0 if newton_its <= 5 else 2.0 if newton_its <= 8 else 1.0
             else:  # trust-region rule on the quality of the quadratic model
-                growth = 4.0 if 0.5 < ratio < 2.0 else 1.0 if ratio > 0.1 else 0.25
-            tau = min(tau * growth, s.tau_max, max(tau, tau_ceiling) if growth > 1 else tau * growth)
-            tau_ceiling *= 2  # the ceiling set by a rejection relaxes with every success
+                growth = 0.25 if poor else 4.0 if 0.5 < ratio < 2.0 else 1.0
+            tau_next = min(tau * growth, s.tau_max, max(tau, tau_ceiling) if growth > 1 else tau * growth)
+            # the ceiling set by a rejection or a poor step relaxes with every further success
+            tau_ceiling = tau / 2 if poor else 2 * tau_ceiling
+            tau = tau_next
         if stiff:  # the run ended before the stiff start did: report the physical energy of its state
             model.bulk_stiffening.value = 0.0
             res.status += f" (during the stiff start, {res.stiff_start_steps} steps)"

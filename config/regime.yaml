@@ -62,19 +62,25 @@ studies:
         G: [594.508, 1057.2, 1880.0, 3343.17, 5945.08, 10572.0, 18800.0]
         rx: {relative: [0.92, 0.95, 0.98, 1.01, 1.04, 1.07]}
       # H/R panel at R/ℓ = 0.1 and 1 (H/R = 5 is in the blocks above); the soft thin-layer corner
-      # R/ℓ ≤ 1e-2, H/R ≤ 0.3 does not converge (docs/numerics.md) and is left out. At R/ℓ = 0.1
-      # the optimum on H/R = 0.3 and 1 lies near 0.55 R (below the 0.6 R this grid started at
-      # before: `outside_grid`), hence a grid of its own. The two grids share 0.61–0.82 R and one
-      # outer radius L = 3 × 1.03 R (the default would be 3 × the largest r_x of each), so that
-      # the continuation starts R/ℓ = 0.1 from R/ℓ = 1 there
-      - H: [0.05, 0.3, 1.0, 20.0]
+      # R/ℓ ≤ 1e-2, H/R ≤ 0.3 does not converge (docs/numerics.md) and is left out. The optimum
+      # r_x* at R/ℓ = 0.1 is 0.50–0.53 R on H/R = 0.3, 0.58–0.62 R on 1 and 0.70–0.73 R on 20, but
+      # 0.82 R and more on the thin H/R = 0.05, where the layer keeps the droplet nearly rigid: the
+      # thin layer gets the R/ℓ = 1 grid at both R/ℓ. Every r_x of R/ℓ = 0.1 is also relaxed at
+      # R/ℓ = 1 (the extra 0.4–0.54 R there widen that fit), with one outer radius L = 3 × 1.03 R,
+      # so that the continuation starts every R/ℓ = 0.1 relaxation from R/ℓ = 1: from the far
+      # field, r_x = 0.4–0.54 R took up to 400 Newton iterations (docs/numerics.md)
+      - H: [0.05]
+        G: [1.88, 18.8]
+        L: 3.09
+        rx: {relative: [0.61, 0.68, 0.75, 0.82, 0.89, 0.96, 1.03]}
+      - H: [0.3, 1.0, 20.0]
+        G: [18.8]
+        L: 3.09
+        rx: {relative: [0.4, 0.47, 0.54, 0.61, 0.68, 0.75, 0.82, 0.89, 0.96, 1.03]}
+      - H: [0.3, 1.0, 20.0]
         G: [1.88]
         L: 3.09
         rx: {relative: [0.4, 0.47, 0.54, 0.61, 0.68, 0.75, 0.82]}
-      - H: [0.05, 0.3, 1.0, 20.0]
-        G: [18.8]
-        L: 3.09
-        rx: {relative: [0.61, 0.68, 0.75, 0.82, 0.89, 0.96, 1.03]}
     figures: [regime, energy_rx]
   regime_small:
     title: "Regime map, small and coarse: Neumann ϑs = 40°, R/ℓ = 1e-3 and 10, H/R = 5 and 1"

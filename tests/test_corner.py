@@ -28,14 +28,15 @@ def corner_case(**kw) -> CaseSpec:
 def test_crushed_thin_layer_is_reported_not_converged_with_its_cause():
     """The stiff start (softdrop.solver.relax) carries the droplet past the cap's pressure
     (30 kPa > K = 18.8 kPa) until p < K, but the squeezed layer then folds (measured, coarse:
-    p = 15.3 kPa, 63 stiff steps, 105 Newton iterations) and the liquid's boundary crosses
-    itself: the status names both."""
+    p = 15.2 kPa, 67 stiff steps, 117 Newton iterations): the status names the fold, and the
+    liquid's boundary crossing itself exactly when it did (it did before the step-control ceiling
+    after a poor step, docs/numerics.md; now its harmonic interior keeps det F = 0.16)."""
     spec = corner_case()
     ds, model, result = run_case(spec, comm=MPI.COMM_SELF, quiet=True)
     assert not result.converged
     assert model.initial_pressure() > model.params.K and result.stiff_start_steps > 0
     assert "folded substrate element" in result.status
-    assert "liquid's boundary folds or crosses the axis" in result.status and result.liquid_min_jacobian < 0
+    assert ("liquid's boundary folds or crosses the axis" in result.status) == (result.liquid_min_jacobian < 0)
     assert ds.attrs["status"] == result.status
     assert abs(float(ds.volume_error)) <= 1e-12  # every accepted state keeps the exact volume
 

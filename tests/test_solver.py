@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import dolfinx_solver  # noqa: F401  (must precede dolfinx and petsc4py)
 import numpy as np
 import pytest
@@ -165,3 +167,27 @@ def test_any_consistent_unit_system(soft_reference):
         assert float(scaled[name]) == pytest.approx(s * float(ds[name]), rel=1e-6), name
     assert float(scaled.energy) == pytest.approx(s**3 * float(ds.energy), rel=1e-9)
     assert float(scaled.contact_angle) == pytest.approx(float(ds.contact_angle), abs=1e-6)
+
+
+def test_a_poor_linearised_step_sets_the_ceiling_like_a_rejection():
+    """softdrop.solver.relax.next_time_step: a step accepted after backtracking (ratio −1) or with
+    ratio ≤ 0.1 quarters τ and caps the regrowth at half its τ, so the creep of a soft layer does not
+    come back to the failing τ at once (docs/numerics.md, "The ceiling after a poor step"); a good
+    step without a ceiling grows τ by 4, a mediocre one keeps it, and ``minimising`` ignores the ratio."""
+    from softdrop.solver.relax import next_time_step
+
+    def step(tau, ceiling, ratio, scheme="linearised", newton_its=1):
+        return next_time_step(tau, ceiling, scheme=scheme, ratio=ratio, newton_its=newton_its, tau_max=1e4)
+
+    assert step(16.0, math.inf, 1.0) == (64.0, math.inf)
+    assert step(16.0, math.inf, 0.3) == (16.0, math.inf)
+    assert step(1e4, math.inf, 1.0) == (1e4, math.inf)  # tau_max
+    for poor in (-1.0, 0.1, 0.01):
+        tau, ceiling = step(16.0, math.inf, poor)
+        assert (tau, ceiling) == (4.0, 8.0)
+        tau, ceiling = step(tau, ceiling, 1.0)  # good again: up to the ceiling, not to 16
+        assert (tau, ceiling) == (8.0, 16.0)
+        tau, ceiling = step(tau, ceiling, 0.3)  # a step that keeps τ lets the ceiling get ahead
+        assert (tau, ceiling) == (8.0, 32.0)
+        assert step(tau, ceiling, 1.0) == (32.0, 64.0)
+    assert step(16.0, math.inf, -1.0, scheme="minimising", newton_its=3) == (128.0, math.inf)

@@ -36,10 +36,11 @@ parametrisation, and liquid cells folded during the flow are untangled at the en
 :mod:`softdrop.solver.liquid_mesh`). A rejected step sets a ceiling of half its τ on the next
 growth, which doubles with every later success; in ``linearised`` so does an accepted step that
 needed backtracking or whose ratio is ≤ 0.1 (τ × 0.25 as well): without that memory the creep of
-a soft substrate cycles τ through the same failing value every few steps. The state is
-*stationary* when two consecutive accepted steps with τ ≥ ``tau_stationary`` (the dissipation then no longer constrains the state:
-a step relaxes every mode slower than 1e-3 capillary times) each change the energy by at most
-``energy_tol``·E₀. A displacement criterion is no use: the interior liquid nodes carry no energy.
+a soft substrate cycles τ through the same failing value every few steps (:func:`next_time_step`).
+The state is *stationary* when two consecutive accepted steps with τ ≥ ``tau_stationary`` (the
+dissipation then no longer constrains the state: a step relaxes every mode slower than 1e-3
+capillary times) each change the energy by at most ``energy_tol``·E₀. A displacement criterion is
+no use: the interior liquid nodes carry no energy.
 A step or wall-time cap ends the run with an honest "not converged" status. The measurements
 behind these choices are in docs/numerics.md.
 """
@@ -550,17 +551,8 @@ class Relaxation:
             if quiet_steps >= 2:
                 res.converged, res.status = True, "converged"
                 break
-            # A step accepted only after backtracking (ratio −1) or with a quadratic model that failed
-            # (ratio ≤ 0.1) was too long: like a rejection it shrinks τ and sets the ceiling.
-            poor = s.scheme == "linearised" and ratio <= 0.1
-            if s.scheme == "minimising":
-                growth = 8.0 if newton_its <= 3 else 4.0 if newton_its <= 5 else 2.0 if newton_its <= 8 else 1.0
-            else:  # trust-region rule on the quality of the quadratic model
-                growth = 0.25 if poor else 4.0 if 0.5 < ratio < 2.0 else 1.0
-            tau_next = min(tau * growth, s.tau_max, max(tau, tau_ceiling) if growth > 1 else tau * growth)
-            # the ceiling set by a rejection or a poor step relaxes with every further success
-            tau_ceiling = tau / 2 if poor else 2 * tau_ceiling
-            tau = tau_next
+            tau, tau_ceiling = next_time_step(tau, tau_ceiling, scheme=s.scheme, ratio=ratio,
+                                              newton_its=newton_its, tau_max=s.tau_max)
         if stiff:  # the run ended before the stiff start did: report the physical energy of its state
             model.bulk_stiffening.value = 0.0
             res.status += f" (during the stiff start, {res.stiff_start_steps} steps)"
@@ -598,6 +590,26 @@ class Relaxation:
     def _log(self, message: str):
         if not self.settings.quiet and self.model.mesh.comm.rank == 0:
             print(message, file=sys.stderr, flush=True)
+
+
+def next_time_step(tau: float, ceiling: float, *, scheme: str, ratio: float, newton_its: int,
+                   tau_max: float) -> tuple[float, float]:
+    """(τ, ceiling) for the step after an accepted step at ``tau`` (capillary times).
+
+    Growth: ``minimising`` by how easily Newton converged; ``linearised`` by the ratio of actual to
+    predicted decrease (−1: the line search backtracked), × 4 in (0.5, 2), × 1 above 0.1, and a
+    *poor* step (ratio ≤ 0.1) shrinks τ by 4 and, like a rejection, sets the ceiling to half its τ.
+    Growth never passes the ceiling, which doubles with every step that is not poor: after a
+    rejection or a poor step τ grows by 2 per step instead of 4 until a step that keeps τ lets the
+    ceiling get ahead. The poor-step ceiling keeps the creep of a soft layer from returning to the
+    failing τ every few steps (docs/numerics.md, "The ceiling after a poor step")."""
+    poor = scheme == "linearised" and ratio <= 0.1
+    if scheme == "minimising":
+        growth = 8.0 if newton_its <= 3 else 4.0 if newton_its <= 5 else 2.0 if newton_its <= 8 else 1.0
+    else:
+        growth = 0.25 if poor else 4.0 if 0.5 < ratio < 2.0 else 1.0
+    tau_next = min(tau * growth, tau_max, max(tau, ceiling) if growth > 1 else tau * growth)
+    return tau_next, tau / 2 if poor else 2 * ceiling
 
 
 def _num_owned_cells(mesh) -> int:

@@ -37,7 +37,7 @@ studies:
       Droplets of V = 0.85738 µm³ (rigid-cap base radius R = 1 µm at the Young angle 53.43°) with the
       SG186 hybrid tensions and the Neumann construction at ϑs = 40°, on substrates of shear modulus
       G = 0.0188 … 18800 kPa (R/ℓ = 1e-3 … 1e3, ℓ = γ_al/G), H = 5 µm; an H/R sweep 0.05, 0.3, 1, 5, 20
-      at R/ℓ = 0.1 and 1. Each case optimised over r_x (quartic fit of the physical energy).
+      at R/ℓ = 0.1, 0.32 and 1. Each case optimised over r_x (quartic fit of the physical energy).
     substrate: [SG186]
     volume: [0.85738]
     theta_s: [0.0, 40.0]
@@ -61,20 +61,22 @@ studies:
       - H: [5.0]
         G: [594.508, 1057.2, 1880.0, 3343.17, 5945.08, 10572.0, 18800.0]
         rx: {relative: [0.92, 0.95, 0.98, 1.01, 1.04, 1.07]}
-      # H/R panel at R/ℓ = 0.1 and 1 (H/R = 5 is in the blocks above); the soft thin-layer corner
+      # H/R panel at R/ℓ = 0.1, 0.32 and 1 (H/R = 5 is in the blocks above); the soft thin-layer corner
       # R/ℓ ≤ 1e-2, H/R ≤ 0.3 does not converge (docs/numerics.md) and is left out. The optimum
       # r_x* at R/ℓ = 0.1 is 0.50–0.53 R on H/R = 0.3, 0.58–0.62 R on 1 and 0.70–0.73 R on 20, but
       # 0.82 R and more on the thin H/R = 0.05, where the layer keeps the droplet nearly rigid: the
       # thin layer gets the R/ℓ = 1 grid at both R/ℓ. Every r_x of R/ℓ = 0.1 is also relaxed at
       # R/ℓ = 1 (the extra 0.4–0.54 R there widen that fit), with one outer radius L = 3 × 1.03 R,
       # so that the continuation starts every R/ℓ = 0.1 relaxation from R/ℓ = 1: from the far
-      # field, r_x = 0.4–0.54 R took up to 400 Newton iterations (docs/numerics.md)
+      # field, r_x = 0.4–0.54 R took up to 400 Newton iterations (docs/numerics.md). R/ℓ = 0.32
+      # (G = 5.94508 kPa, the H/R = 5 sequence's value) halves the continuation's tenfold step
+      # 1 -> 0.1, which took up to 130 Newton iterations (docs/numerics.md, "Continuation in G")
       - H: [0.05]
-        G: [1.88, 18.8]
+        G: [1.88, 5.94508, 18.8]
         L: 3.09
         rx: {relative: [0.61, 0.68, 0.75, 0.82, 0.89, 0.96, 1.03]}
       - H: [0.3, 1.0, 20.0]
-        G: [18.8]
+        G: [5.94508, 18.8]
         L: 3.09
         rx: {relative: [0.4, 0.47, 0.54, 0.61, 0.68, 0.75, 0.82, 0.89, 0.96, 1.03]}
       - H: [0.3, 1.0, 20.0]

@@ -4,6 +4,7 @@
 executor: slurm
 jobs: 200                          # jobs queued at a time
 keep-going: true
+scheduler: greedy                  # the ILP scheduler's cost grows with the ready jobs (default profile)
 rerun-incomplete: true
 show-failed-logs: true
 latency-wait: 30                   # shared-filesystem delay before outputs count as missing

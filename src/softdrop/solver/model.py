@@ -227,8 +227,12 @@ class DropletModel:
         F = ufl.Identity(3) + D
         dJ = dilatation(D)
         self.F, self.J = F, 1 + dJ
-        G, K = params.G, params.K
+        # The case's numbers enter the forms as Constants, not as literals: FFCx compiles a form
+        # per signature, and a literal G, γ or contact point makes every case of a sweep a new
+        # signature (a cold compile took 20 s of a 26 s coarse relaxation; docs/numerics.md).
+        G, K = self.constant(params.G), self.constant(params.K)
         gam = params.tensions
+        gamma = {key: self.constant(getattr(gam, f"gamma_{key}")) for key in ("as", "al", "ls")}
         # The paper's hypotheses (softdrop.core.hypotheses). Softening: G(X) = G₀ g(X) of the
         # reference coordinates and K(X) = K₀ g(X) (K/G kept locally: the literal energy's
         # far-field state stays the uniform compression λ = K/(K + G), see that module), so the
@@ -244,7 +248,8 @@ class DropletModel:
         # stiff substrate alone is ~G²/K |Ω_s|). With D' = D − D₀:
         #   tr(FᵀF) − tr(F₀ᵀF₀) = 2 tr D' + D' : (D' + 2 D₀),
         #   (J − 1)² − (λ − 1)² = (dJ − (λ − 1)) (dJ + (λ − 1)).
-        lam = self.uniform_compression()
+        lam_value = self.uniform_compression()
+        lam = self.constant(lam_value)
         D0 = ufl.as_matrix([[0, 0, 0], [0, 0, 0], [0, 0, lam - 1]])
         Dp = D - D0
         I1_change = 2 * ufl.tr(Dp) + ufl.inner(Dp, Dp + 2 * D0)
@@ -259,8 +264,8 @@ class DropletModel:
         self.bulk_stiffening = fem.Constant(mesh, 0.0)  # ΔK (kPa)
         W_vol = W_vol + self.bulk_stiffening / 2 * (dJ - (lam - 1)) ** 2
         self.far_field_density = {  # of the bulk moduli G₀, K₀ (times ∫ G/G₀ dx: modulus_volume)
-            "elastic": params.G / 2 * (lam**2 - 1) if params.energy == "paper" else 0.0,
-            "volumetric": params.K / 2 * (lam - 1) ** 2,
+            "elastic": params.G / 2 * (lam_value**2 - 1) if params.energy == "paper" else 0.0,
+            "volumetric": params.K / 2 * (lam_value - 1) ** 2,
         }
         self.mesh_modulus = LIQUID_SURFACE_MESH_MODULUS * gam.gamma_al
         sigma_al = area_stretch_minus_one(D, N)
@@ -270,9 +275,9 @@ class DropletModel:
         surface = params.surface
 
         def solid_density(key):
-            sigma, gamma = self.solid_stretch[key], getattr(gam, f"gamma_{key}")
+            sigma = self.solid_stretch[key]
             if surface is None:
-                return gamma * sigma
+                return gamma[key] * sigma
             law = surface[key]
             if law.Lambda == 0.0:
                 return law.upsilon * sigma
@@ -284,16 +289,16 @@ class DropletModel:
             "elastic": W_el * two_pi_r * dx(SUBSTRATE),
             "volumetric": W_vol * two_pi_r * dx(SUBSTRATE),
             "as": solid_density("as") * two_pi_r * ds(GAMMA_AS),
-            "al": gam.gamma_al * sigma_al * two_pi_r * ds(GAMMA_AL),
+            "al": gamma["al"] * sigma_al * two_pi_r * ds(GAMMA_AL),
             "ls": solid_density("ls") * two_pi_r("+") * dS(GAMMA_LS),
         }
         energy = sum(self.energy_forms_ufl.values())
 
         # Kelvin–Voigt dissipation with graded viscosity.
-        r_tip, z_tip = geometry.contact_point
-        ell = 0.1 * geometry.rx if viscosity_length is None else viscosity_length
+        r_tip, z_tip = (self.constant(c) for c in geometry.contact_point)
+        ell = self.constant(0.1 * geometry.rx if viscosity_length is None else viscosity_length)
         rho = ufl.sqrt((x[0] - r_tip) ** 2 + (x[1] - z_tip) ** 2)
-        mu = gam.gamma_al / geometry.rx * (1 + ell / rho)  # μ₀ = γ_al/r_x
+        mu = self.constant(gam.gamma_al / geometry.rx) * (1 + ell / rho)  # μ₀ = γ_al/r_x
         grad_w = axisymmetric_gradient(u - self.u_old, r)
         dissipation_density = mu / 2 * ufl.inner(grad_w, grad_w) * two_pi_r
         self.incremental_ufl = energy + dissipation_density / self.tau * dx
@@ -341,6 +346,10 @@ class DropletModel:
             jit.form(self.modulus_factor * two_pi_r * dx(SUBSTRATE)))
 
     # -- helpers ---------------------------------------------------------------------------
+    def constant(self, value: float) -> fem.Constant:
+        """A case parameter as a :class:`dolfinx.fem.Constant` of the forms (see ``__init__``)."""
+        return fem.Constant(self.mesh, float(value))
+
     def _assemble(self, form) -> float:
         return self.mesh.comm.allreduce(fem.assemble_scalar(form), op=MPI.SUM)
 

@@ -8,7 +8,7 @@ printshellcmds: false
 latency-wait: 5
 # Snakemake's default ILP scheduler solves a knapsack over every ready job at each round: on the
 # 1161-job `regime` study it kept the Snakemake process at 47 % of one core (15 min of CPU in the
-# first 32 min, i.e. a quarter of a 2-core machine); greedy takes 3-9 % (docs/regime-map.md)
+# first 32 min, i.e. a quarter of a 2-core machine); greedy 16 % over a whole run (docs/regime-map.md)
 scheduler: greedy
 # One relaxation = one MPI rank by default. For N ranks per relaxation locally set both, e.g.
 #   --set-threads relax=2 optimum=2 --set-resources relax:tasks=2 relax:mpi=mpiexec \

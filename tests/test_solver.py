@@ -191,3 +191,19 @@ def test_a_poor_linearised_step_sets_the_ceiling_like_a_rejection():
         assert (tau, ceiling) == (8.0, 32.0)
         assert step(tau, ceiling, 1.0) == (32.0, 64.0)
     assert step(16.0, math.inf, -1.0, scheme="minimising", newton_its=3) == (128.0, math.inf)
+
+
+def test_cases_of_a_sweep_share_one_compiled_form():
+    """G, K, γ_ij and the contact point are Constants of the forms, not literals: two cases that
+    differ in all of them (and in the tension set) use the same compiled FFCx module, so a sweep
+    compiles once (docs/numerics.md, "One compiled form for every case")."""
+    models = []
+    for rx, G, theta_s in ((1.0, 18.8, 0.0), (0.8, 1.88, 40.0)):
+        spec = CaseSpec.create("SG186", 0.85, rx, G=G, theta_s=theta_s, resolution="coarse")
+        md = create_mesh(MPI.COMM_WORLD, spec.geometry, spec.resolution)
+        models.append(DropletModel(md, spec.geometry, Parameters.create(spec.G, spec.tensions)))
+    a, b = models
+    for name in ("residual", "jacobian", "incremental"):
+        assert getattr(a, name).module is getattr(b, name).module, name
+    for key in a.energy_forms:
+        assert a.energy_forms[key].module is b.energy_forms[key].module, key

@@ -128,3 +128,39 @@ def test_warm_start_falls_back_and_refuses_clearly(neighbour, tmp_path):
     replaced_ds, _, replaced = relax_from_state(capped, neighbour, quiet=True)
     assert int(replaced_ds["warm_start"]) == 0 and int(replaced_ds["n_newton_wasted"]) >= 2
     assert replaced.n_newton == run_case(capped, quiet=True)[2].n_newton
+
+
+def test_an_optimum_that_does_not_converge_falls_back_on_the_grid_point_below(neighbour, tmp_path):
+    """``softdrop relax --fallback-start``: a relaxation at r_x* whose first attempt does not converge
+    relaxes again from the grid relaxation at the largest r_x below it (the old ridge then lies under
+    the new liquid, softdrop.study.config.Case.optimum_fallback) and reaches the far-field start's
+    stationary state, with the first attempt's iterations reported; a state of another V, H or L is
+    refused before any relaxation, and a converged first attempt is returned as it is."""
+    from softdrop.solver.case import CaseSpec, run_case
+    from softdrop.solver.warmstart import relax_with_fallback
+
+    spec = CaseSpec.create(**{**CASE, "G": G_STIFF, "rx": 0.53})
+    cold_ds, _, cold = run_case(spec, quiet=True)
+    assert cold.converged, cold.status
+    capped = CaseSpec.create(**{**CASE, "G": G_STIFF, "rx": 0.53, "max_steps": 3})
+
+    def first():
+        return run_case(capped, quiet=True)  # a far-field start stopped before it converges
+
+    fallback_ds, _, fallback = relax_with_fallback(spec, neighbour, first, quiet=True)  # the state at r_x = 0.5 µm
+    assert fallback.converged and int(fallback_ds["warm_start"]) == 1
+    assert int(fallback_ds["n_newton_wasted"]) == first()[2].n_newton > 0
+    assert fallback.n_newton < cold.n_newton  # measured: 34 against 81 from the far field
+    # the same stationary state (measured: to 2e-12 fJ; the tolerance admits a neighbouring discrete state,
+    # 4.9e-4 fJ apart in the continuation test above)
+    assert float(fallback_ds.energy) == pytest.approx(float(cold_ds.energy), abs=2e-3)
+    assert float(fallback_ds.indentation) == pytest.approx(float(cold_ds.indentation), abs=2e-3)
+    assert float(fallback_ds.tpcl_r) == pytest.approx(float(cold_ds.tpcl_r), abs=1e-6)  # the contact line of r_x*
+    assert abs(float(fallback_ds.volume_error)) < 1e-12
+    # a converged first attempt is the result
+    same_ds, _, same = relax_with_fallback(spec, neighbour, lambda: (cold_ds, None, cold), quiet=True)
+    assert same is cold and same_ds is cold_ds
+    # another volume: refused before the first attempt runs
+    with pytest.raises(ValueError, match=r"--fallback-start: .* volume = 0.85738, this case has volume = 0.9"):
+        relax_with_fallback(CaseSpec.create(**{**CASE, "G": G_STIFF, "volume": 0.9}), neighbour,
+                            lambda: pytest.fail("relaxed before the check"), quiet=True)

@@ -287,10 +287,13 @@ def test_continuation_in_G_chains_the_cases_that_differ_only_in_G():
     assert source("5", "1", "0.7") is None  # no larger G has this r_x
     assert source("1", "0.5", "0.9") == ("1", "2") and source("1", "2", "0.8") is None  # its own chain (H, L)
     assert cases[("1", "2")].values["L"] == "3"
-    assert [cases[k].saves_state for k in (("5", "20"), ("5", "2"), ("5", "1"), ("1", "2"), ("1", "0.5"))] == \
-        [True, True, False, True, False]
+    assert all(c.saves_state for c in st.cases)  # a softer case or the case's optimum may start from each
+    # the optimum at r_x* falls back on the grid point just below it, on none below the grid
+    assert cases[("5", "1")].optimum_fallback(0.79) == "0.7" and cases[("5", "1")].optimum_fallback(0.8) == "0.8"
+    assert cases[("5", "20")].optimum_fallback(0.75) is None
     cfg["studies"]["s"].pop("continuation")  # the default: every relaxation from the far field
-    assert all(not c.warm_start_from and not c.saves_state for c in validate(cfg)["s"].cases)
+    assert all(not c.warm_start_from and not c.saves_state and c.optimum_fallback(0.85) is None
+               for c in validate(cfg)["s"].cases)
 
 
 def test_continuation_needs_an_r_x_grid():

@@ -170,7 +170,7 @@ def warm_start_file(wc):
 
 def state_args(wc, input):
     """`softdrop relax` options of the continuation: --warm-start from the source relaxation,
-    --save-state when a case of smaller G may start from this one."""
+    --save-state for a softer case, or the case's optimum, to start from this one."""
     warm = [input.warm] if isinstance(input.warm, str) else list(input.warm)
     args = ["--save-state"] if case_of(wc).saves_state else []
     return " ".join(args + [f"--warm-start {shlex.quote(f)}" for f in warm])
@@ -192,10 +192,14 @@ def optimum_args(wc, input):
     case = case_of(wc)
     ok = fit["status"] == "ok"
     rx = fmt(fit["rx_opt"]) if ok else None
+    # a continuation falls back on the grid relaxation just below r_x* if the far-field start does
+    # not converge (Case.optimum_fallback); that file is one of the fit's inputs, so it exists
+    below = case.optimum_fallback(float(rx)) if ok else None
+    fallback = f" --fallback-start {shlex.quote(RELAX.format(study=wc.study, case=case.stem, rx=below))}" if below else ""
     return {
         "ok": int(ok),
         "case": case.args(rx),
-        "relax": f"{case.args(rx)} {STUDY_RELAX_OPTIONS[wc.study]}",
+        "relax": f"{case.args(rx)} {STUDY_RELAX_OPTIONS[wc.study]}{fallback}",
         "mesh": f"{case.mesh_args(rx)} {RESOLUTION_OPTIONS[wc.study]}" if ok else "",
         "status": shlex.quote(f"not relaxed: fit status {fit['status']}: {fit['message']}"),
     }

@@ -27,6 +27,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--warm-start", metavar="FILE.nc", help="start from the state stored in FILE.nc by --save-state "
                         "(a relaxation of the same V, r_x, H and L, e.g. the neighbour in G: continuation); the "
                         "far-field start if that relaxation did not converge or the warm start does not")
+    parser.add_argument("--fallback-start", metavar="FILE.nc", help="if the relaxation does not converge, relax again "
+                        "from the state stored in FILE.nc by --save-state (a converged relaxation of the same V, H and "
+                        "L; r_x may differ: the optimum at r_x* falls back on the grid point below)")
     parser.add_argument("--fields", metavar="DIR", help="also write ParaView folders (VTX): displacement, subdomain "
                         "tags, the substrate's stretch; written together with --out (both or neither)")
 
@@ -48,13 +51,18 @@ def run(args: argparse.Namespace) -> int:
         return 2
     from softdrop.solver.case import run_case
     from softdrop.solver.fields import write_outputs
-    from softdrop.solver.warmstart import relax_from_state, saved_state
+    from softdrop.solver.warmstart import relax_from_state, relax_with_fallback, saved_state
+
+    def relax():
+        if args.warm_start:
+            return relax_from_state(spec, args.warm_start, msh=args.mesh, quiet=args.quiet)
+        return run_case(spec, msh=args.mesh, quiet=args.quiet)
 
     try:
-        if args.warm_start:
-            ds, model, result = relax_from_state(spec, args.warm_start, msh=args.mesh, quiet=args.quiet)
+        if args.fallback_start:
+            ds, model, result = relax_with_fallback(spec, args.fallback_start, relax, msh=args.mesh, quiet=args.quiet)
         else:
-            ds, model, result = run_case(spec, msh=args.mesh, quiet=args.quiet)
+            ds, model, result = relax()
     except ValueError as err:  # e.g. a mesh file made for another geometry
         print(f"softdrop relax: error: {err}", file=sys.stderr)
         return 2

@@ -191,33 +191,76 @@ def relax_from_state(spec, path, msh=None, quiet: bool = False):
     is used instead when that relaxation did not converge, and replaces a warm start that does
     not converge (its Newton iterations are reported as ``n_newton_wasted``). Raises ValueError
     when the file has no state or another reference geometry. Returns run_case's triple."""
-    import math
+    from softdrop.solver.case import run_case
 
-    import xarray as xr
+    log = _log(quiet)
+    state, attrs = _checked_state(spec, path, "--warm-start", SAME_GEOMETRY)
+    if state is None:  # a failed neighbour (also one recorded by softdrop record-failure) has no state
+        log(f"warm start: {path} did not converge ({attrs['status']}); relaxing from the far-field state")
+        return run_case(spec, msh=msh, quiet=quiet)
+    log(f"warm start from {path} (G = {attrs['G']} kPa, pressure {state.pressure:.4g} kPa)")
+    return relax_warm(spec, lambda m: set_displacement(m, state), msh=msh, quiet=quiet, log=log)
+
+
+#: what a fallback state must share with the case (:func:`relax_with_fallback`): r_x may differ
+FALLBACK_GEOMETRY = ("volume", "H", "L")
+
+
+def relax_with_fallback(spec, path, relax, msh=None, quiet: bool = False):
+    """``relax()`` (run_case's triple), and if that does not converge, a second relaxation from
+    the state in relaxation file ``path``: a converged relaxation of the same V, H and L at
+    another r_x, taken at the same reference points (its ridge then lies |Δr_x| from the new
+    contact point, which the relaxation moves). Used for the optimum at r_x*, whose far-field
+    start is fragile on soft substrates, with the case's grid relaxation just below r_x*
+    (docs/numerics.md, "A fallback for the optimum"). The first attempt's Newton iterations are
+    the result's ``n_newton_wasted``, and ``warm_start`` is 1. A fallback that does not converge
+    either is returned as it ended. Raises ValueError when ``path`` holds no state or another
+    V, H or L (before any relaxation)."""
+    import dataclasses
 
     from softdrop.solver.case import run_case
 
     log = _log(quiet)
+    state, attrs = _checked_state(spec, path, "--fallback-start", FALLBACK_GEOMETRY)
+    ds, model, result = relax()
+    if result.converged or state is None:
+        return ds, model, result
+    wasted = result.n_newton + int(ds["n_newton_wasted"])
+    log(f"fallback: {result.status} after {result.n_newton} Newton iterations; relaxing from {path} "
+        f"(r_x = {attrs['rx']} µm, pressure {state.pressure:.4g} kPa)")
+    warm = dataclasses.replace(spec, settings={**spec.settings, "tau_initial": WARM_TAU_INITIAL})
+    ds, model, result = run_case(warm, msh=msh, quiet=quiet,
+                                 initial_guess=lambda m: set_displacement(m, state))
+    ds["n_newton_wasted"] = ds["n_newton_wasted"].copy(data=np.int32(wasted))
+    return ds, model, result
+
+
+def _checked_state(spec, path, option: str, same: tuple[str, ...]):
+    """(state, attributes) of relaxation file ``path``, checked against ``spec`` on the keys
+    ``same``; (None, {"status": …}) when that relaxation did not converge. Raises ValueError
+    naming ``option`` when the file is no relaxation, holds no state or another geometry."""
+    import math
+
+    import xarray as xr
+
     try:
         with xr.open_dataset(path) as relaxation:
             converged, status = int(relaxation["converged"]), relaxation.attrs.get("status", "unknown")
     except (OSError, KeyError, ValueError) as err:
-        raise ValueError(f"--warm-start: {path} is no relaxation file: {err}") from None
-    if not converged:  # a failed neighbour (also one recorded by softdrop record-failure) has no state
-        log(f"warm start: {path} did not converge ({status}); relaxing from the far-field state")
-        return run_case(spec, msh=msh, quiet=quiet)
+        raise ValueError(f"{option}: {path} is no relaxation file: {err}") from None
+    if not converged:
+        return None, {"status": status}
     try:
         state, attrs = read_state(path)
     except (OSError, KeyError, ValueError) as err:
-        raise ValueError(f"--warm-start: {path} holds no relaxation state (written by softdrop relax "
+        raise ValueError(f"{option}: {path} holds no relaxation state (written by softdrop relax "
                          f"--save-state): {err}") from None
     geometry = spec.attributes()
-    for key in SAME_GEOMETRY:
+    for key in same:
         if not math.isclose(float(attrs[key]), float(geometry[key]), rel_tol=1e-9):
-            raise ValueError(f"--warm-start: {path} is a relaxation with {key} = {attrs[key]}, this case has "
-                             f"{key} = {geometry[key]}: a warm start needs the same reference geometry")
-    log(f"warm start from {path} (G = {attrs['G']} kPa, pressure {state.pressure:.4g} kPa)")
-    return relax_warm(spec, lambda m: set_displacement(m, state), msh=msh, quiet=quiet, log=log)
+            raise ValueError(f"{option}: {path} is a relaxation with {key} = {attrs[key]}, this case has "
+                             f"{key} = {geometry[key]}: its state needs the same {', '.join(same)}")
+    return state, attrs
 
 
 def relax_warm(spec, start, *, msh=None, quiet: bool = False, log=None):

@@ -143,13 +143,22 @@ class Case:
     lambda_c: str | None = None
     #: continuation (:data:`CONTINUATIONS`): the stems of the cases a relaxation at r_x may start
     #: from, nearest first (the first with r_x in its grid), and whether this case's relaxations
-    #: store their state for another case
+    #: store their state (for a softer case, and as the fallback of this case's optimum)
     warm_start_from: tuple[str, ...] = ()
     saves_state: bool = False
 
     def warm_start_source(self, rx: str, cases: Mapping[str, "Case"]) -> str | None:
         """The stem of the case whose relaxation at ``rx`` starts this case's, or None."""
         return next((stem for stem in self.warm_start_from if rx in cases[stem].rx), None)
+
+    def optimum_fallback(self, rx_opt: float) -> str | None:
+        """The grid point (text) whose relaxation the optimum at ``rx_opt`` (µm) starts from if
+        its far-field start does not converge (``softdrop relax --fallback-start``): the largest
+        r_x ≤ r_x*, under a continuation (whose relaxations store their state), else None. From
+        below, the old ridge lies under the liquid; from above it lies on the free surface and
+        folds cells there (docs/numerics.md, "A fallback for the optimum")."""
+        below = [rx for rx in self.rx if float(rx) <= rx_opt] if self.saves_state else []
+        return max(below, key=float) if below else None
 
     @property
     def stem(self) -> str:
@@ -289,7 +298,9 @@ def _block_cases(name: str, key: str, block: dict, dims: tuple[str, ...], kinds:
 def _continue_in_G(cases: dict[str, Case]) -> dict[str, Case]:
     """The study's cases with the continuation in G set (:data:`CONTINUATIONS`): a chain is the
     cases whose parameters other than G agree; each case lists the chain's larger-G cases,
-    nearest first, of which a relaxation at r_x starts from the first that has r_x in its grid."""
+    nearest first, of which a relaxation at r_x starts from the first that has r_x in its grid.
+    Every relaxation of a chain stores its state: a softer case, or the case's own optimum
+    (:meth:`Case.optimum_fallback`), may start from it."""
     chains: dict[tuple, list[Case]] = {}
     for c in cases.values():
         chains.setdefault(tuple(sorted((k, v) for k, v in c.values.items() if k != "G")), []).append(c)
@@ -297,7 +308,7 @@ def _continue_in_G(cases: dict[str, Case]) -> dict[str, Case]:
         chain.sort(key=lambda c: float(c.values["G"]), reverse=True)
         for i, c in enumerate(chain):
             stiffer = tuple(other.stem for other in reversed(chain[:i]))
-            cases[c.stem] = replace(c, warm_start_from=stiffer, saves_state=i < len(chain) - 1)
+            cases[c.stem] = replace(c, warm_start_from=stiffer, saves_state=True)
     return cases
 
 

@@ -111,7 +111,9 @@ def _continuation() -> dict:
     return {"enum": [None, *CONTINUATIONS], "description": (
         "G: every relaxation of the r_x grid starts from the converged relaxation at the same r_x of the case "
         "with the next larger G that has this r_x (every other parameter equal; softdrop relax --warm-start); "
-        "the others, and every relaxation when null, from the far-field state")}
+        "the others, and every relaxation when null, from the far-field state. An optimum at r_x* whose far-field "
+        "start does not converge relaxes again from the case's grid relaxation at the largest r_x <= r_x* "
+        "(softdrop relax --fallback-start)")}
 
 
 def _study() -> dict:

@@ -137,10 +137,11 @@ def test_an_optimum_that_does_not_converge_falls_back_on_the_grid_point_below(ne
     stationary state, with the first attempt's iterations reported; a state of another V, H or L is
     refused before any relaxation, and a converged first attempt is returned as it is."""
     from softdrop.solver.case import CaseSpec, run_case
+    from softdrop.solver.fields import write_outputs
     from softdrop.solver.warmstart import relax_with_fallback
 
     spec = CaseSpec.create(**{**CASE, "G": G_STIFF, "rx": 0.53})
-    cold_ds, _, cold = run_case(spec, quiet=True)
+    cold_ds, cold_model, cold = run_case(spec, quiet=True)
     assert cold.converged, cold.status
     capped = CaseSpec.create(**{**CASE, "G": G_STIFF, "rx": 0.53, "max_steps": 3})
 
@@ -160,6 +161,11 @@ def test_an_optimum_that_does_not_converge_falls_back_on_the_grid_point_below(ne
     # a converged first attempt is the result
     same_ds, _, same = relax_with_fallback(spec, neighbour, lambda: (cold_ds, None, cold), quiet=True)
     assert same is cold and same_ds is cold_ds
+    # a file without a state loses the fallback, not the relaxation (a study's files from before it stored states)
+    plain = tmp_path / "plain.nc"
+    write_outputs(cold_ds, plain, cold_model)
+    plain_ds, _, plain_result = relax_with_fallback(spec, plain, lambda: (cold_ds, None, cold), quiet=True)
+    assert plain_result is cold
     # another volume: refused before the first attempt runs
     with pytest.raises(ValueError, match=r"--fallback-start: .* volume = 0.85738, this case has volume = 0.9"):
         relax_with_fallback(CaseSpec.create(**{**CASE, "G": G_STIFF, "volume": 0.9}), neighbour,

@@ -215,13 +215,18 @@ def relax_with_fallback(spec, path, relax, msh=None, quiet: bool = False):
     (docs/numerics.md, "A fallback for the optimum"). The first attempt's Newton iterations are
     the result's ``n_newton_wasted``, and ``warm_start`` is 1. A fallback that does not converge
     either is returned as it ended. Raises ValueError when ``path`` holds no state or another
-    V, H or L (before any relaxation)."""
+    V, H or L (before any relaxation); a file that holds no state only loses the fallback (a warning),
+    since the first attempt does not need it."""
     import dataclasses
 
     from softdrop.solver.case import run_case
 
     log = _log(quiet)
-    state, attrs = _checked_state(spec, path, "--fallback-start", FALLBACK_GEOMETRY)
+    try:
+        state, attrs = _checked_state(spec, path, "--fallback-start", FALLBACK_GEOMETRY)
+    except MissingState as err:  # e.g. a grid relaxation written before its study stored states
+        log(f"warning: no fallback: {err}")
+        state, attrs = None, {}
     ds, model, result = relax()
     if result.converged or state is None:
         return ds, model, result
@@ -235,10 +240,15 @@ def relax_with_fallback(spec, path, relax, msh=None, quiet: bool = False):
     return ds, model, result
 
 
+class MissingState(ValueError):
+    """A relaxation file that cannot start another relaxation: no relaxation, or no stored state."""
+
+
 def _checked_state(spec, path, option: str, same: tuple[str, ...]):
     """(state, attributes) of relaxation file ``path``, checked against ``spec`` on the keys
     ``same``; (None, {"status": …}) when that relaxation did not converge. Raises ValueError
-    naming ``option`` when the file is no relaxation, holds no state or another geometry."""
+    naming ``option`` when the file has another geometry, :class:`MissingState` when it is no
+    relaxation or holds no state."""
     import math
 
     import xarray as xr
@@ -247,14 +257,14 @@ def _checked_state(spec, path, option: str, same: tuple[str, ...]):
         with xr.open_dataset(path) as relaxation:
             converged, status = int(relaxation["converged"]), relaxation.attrs.get("status", "unknown")
     except (OSError, KeyError, ValueError) as err:
-        raise ValueError(f"{option}: {path} is no relaxation file: {err}") from None
+        raise MissingState(f"{option}: {path} is no relaxation file: {err}") from None
     if not converged:
         return None, {"status": status}
     try:
         state, attrs = read_state(path)
     except (OSError, KeyError, ValueError) as err:
-        raise ValueError(f"{option}: {path} holds no relaxation state (written by softdrop relax "
-                         f"--save-state): {err}") from None
+        raise MissingState(f"{option}: {path} holds no relaxation state (written by softdrop relax "
+                           f"--save-state): {err}") from None
     geometry = spec.attributes()
     for key in same:
         if not math.isclose(float(attrs[key]), float(geometry[key]), rel_tol=1e-9):

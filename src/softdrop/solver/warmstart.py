@@ -214,13 +214,9 @@ def relax_with_fallback(spec, path, relax, msh=None, quiet: bool = False):
     start is fragile on soft substrates, with the case's grid relaxation just below r_x*
     (docs/numerics.md, "A fallback for the optimum"). The first attempt's Newton iterations are
     the result's ``n_newton_wasted``, and ``warm_start`` is 1. A fallback that does not converge
-    either is returned as it ended. Raises ValueError when ``path`` holds no state or another
-    V, H or L (before any relaxation); a file that holds no state only loses the fallback (a warning),
-    since the first attempt does not need it."""
-    import dataclasses
-
-    from softdrop.solver.case import run_case
-
+    either is returned as it ended. Raises ValueError when ``path`` holds another V, H or L (before
+    any relaxation); a file that is no relaxation or holds no state only loses the fallback (a
+    warning), since the first attempt does not need it."""
     log = _log(quiet)
     try:
         state, attrs = _checked_state(spec, path, "--fallback-start", FALLBACK_GEOMETRY)
@@ -233,9 +229,7 @@ def relax_with_fallback(spec, path, relax, msh=None, quiet: bool = False):
     wasted = result.n_newton + int(ds["n_newton_wasted"])
     log(f"fallback: {result.status} after {result.n_newton} Newton iterations; relaxing from {path} "
         f"(r_x = {attrs['rx']} µm, pressure {state.pressure:.4g} kPa)")
-    warm = dataclasses.replace(spec, settings={**spec.settings, "tau_initial": WARM_TAU_INITIAL})
-    ds, model, result = run_case(warm, msh=msh, quiet=quiet,
-                                 initial_guess=lambda m: set_displacement(m, state))
+    ds, model, result = _run_warm(spec, lambda m: set_displacement(m, state), msh=msh, quiet=quiet)
     ds["n_newton_wasted"] = ds["n_newton_wasted"].copy(data=np.int32(wasted))
     return ds, model, result
 
@@ -278,12 +272,9 @@ def relax_warm(spec, start, *, msh=None, quiet: bool = False, log=None):
     stiff start). A warm start that does not converge is replaced by the far-field start; its
     Newton iterations are the result's ``n_newton_wasted``, and ``log(message)`` is told. The one
     warm-start driver of the search (softdrop.solver.optimum) and the continuation."""
-    import dataclasses
-
     from softdrop.solver.case import run_case
 
-    warm = dataclasses.replace(spec, settings={**spec.settings, "tau_initial": WARM_TAU_INITIAL})
-    ds, model, result = run_case(warm, msh=msh, quiet=quiet, initial_guess=start)
+    ds, model, result = _run_warm(spec, start, msh=msh, quiet=quiet)
     if result.converged:
         return ds, model, result
     wasted = result.n_newton
@@ -292,6 +283,17 @@ def relax_warm(spec, start, *, msh=None, quiet: bool = False, log=None):
     ds, model, result = run_case(spec, msh=msh, quiet=quiet)
     ds["n_newton_wasted"] = ds["n_newton_wasted"].copy(data=np.int32(wasted))
     return ds, model, result
+
+
+def _run_warm(spec, start, *, msh=None, quiet: bool = False):
+    """``run_case(spec)`` from the state ``start(model)`` sets, with τ₀ = :data:`WARM_TAU_INITIAL`
+    (run_case then skips the stiff start)."""
+    import dataclasses
+
+    from softdrop.solver.case import run_case
+
+    warm = dataclasses.replace(spec, settings={**spec.settings, "tau_initial": WARM_TAU_INITIAL})
+    return run_case(warm, msh=msh, quiet=quiet, initial_guess=start)
 
 
 def _log(quiet):

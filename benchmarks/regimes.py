@@ -7,7 +7,8 @@ A case is given by R/ℓ (ℓ = γ_al/G the elastocapillary length), H/R and the
 angle (R = 1 µm unless the point says otherwise), G = (R/ℓ)·γ_al/R and H = (H/R)·R; L, the mesh
 and every solver setting are at their defaults. Prints, per relaxation as it finishes: status,
 Newton iterations, accepted/rejected steps, wall time, DOFs, volume error, apparent angle,
-indentation/R, TPCL elevation/R and pressure·R/γ_al.
+indentation/R, TPCL elevation/R, pressure·R/γ_al and the substrate's min_orientation (≤ 0: a P2 cell folded
+between its quadrature points).
 
 * ``--points`` (default): about ten fixed points spread over the map, plus the paper's reference
   case and its 13 nm lens at r_x = 0.3 r_cap.
@@ -75,7 +76,7 @@ def map_case(r_over_ell: float, h_over_r: float, tension_set: str, R: float, res
 
 
 HEADER = (f"{'case':>20} {'R/l':>8} {'H/R':>6} {'set':>7} {'status':>10} {'newton':>6} {'steps':>5} {'rej':>4} "
-          f"{'wall/s':>7} {'dofs':>7} {'vol_err':>9} {'theta':>7} {'ind/R':>8} {'elev/R':>9} {'pR/g':>7}")
+          f"{'wall/s':>7} {'dofs':>7} {'vol_err':>9} {'theta':>7} {'ind/R':>8} {'elev/R':>9} {'pR/g':>7} {'orient':>7}")
 
 
 def run(name, spec, verbose):
@@ -92,12 +93,13 @@ def run(name, spec, verbose):
     except Exception as err:  # a survey: report and go on
         print(f"{name:>20} {R / ell:8.2g} {spec.geometry.H / R:6.3g} {tension_set:>7} error: {err!r}", flush=True)
         return
-    v = {k: float(ds[k]) for k in ("volume_error", "contact_angle", "indentation", "tpcl_elevation", "pressure")}
+    v = {k: float(ds[k]) for k in ("volume_error", "contact_angle", "indentation", "tpcl_elevation", "pressure",
+                                     "min_orientation")}
     status = "converged" if result.converged else result.status.split(":")[0].split(";")[0]
     print(f"{name:>20} {R / ell:8.2g} {spec.geometry.H / R:6.3g} {tension_set:>7} {status:>10} {result.n_newton:6d} "
           f"{result.n_steps:5d} {result.n_rejected:4d} {time.perf_counter() - t0:7.1f} {int(ds.n_dofs):7d} "
           f"{v['volume_error']:9.1e} {v['contact_angle']:7.2f} {v['indentation'] / R:8.4f} "
-          f"{v['tpcl_elevation'] / R:9.2e} {v['pressure'] * R / spec.tensions.gamma_al:7.3f}", flush=True)
+          f"{v['tpcl_elevation'] / R:9.2e} {v['pressure'] * R / spec.tensions.gamma_al:7.3f} {v['min_orientation']:7.3f}", flush=True)
 
 
 def main(argv=None) -> int:

@@ -90,3 +90,25 @@ def test_untangling_reproduces_an_affine_map():
     model.u.x.array[free] = 0.0
     liquid_mesh.untangle()
     np.testing.assert_allclose(model.u.x.array, exact, rtol=0, atol=1e-12)
+
+
+def test_a_cell_folded_in_its_plane_and_across_the_axis_is_inadmissible():
+    """det F = (in-plane Jacobian) × (hoop stretch χ_r/r): the reflection χ = (−r, z) of the whole
+    domain through the axis keeps det F = 1 everywhere, so a test of det F alone accepts it; the
+    orientation test sees both factors at −1. A uniform compression keeps both positive."""
+    from mpi4py import MPI
+
+    from softdrop.solver.mesh import SUBSTRATE
+
+    spec = CaseSpec.create("SG186", 0.85, 1.0, resolution="coarse")
+    model = DropletModel(create_mesh(MPI.COMM_WORLD, spec.geometry, spec.resolution), spec.geometry,
+                         Parameters.create(spec.G, spec.tensions))
+    relaxation = Relaxation(model, Settings(quiet=True))
+    model.u.interpolate(lambda x: np.vstack([-2.0 * x[0], 0.0 * x[1]]))
+    for phase in (SUBSTRATE, LIQUID):
+        assert relaxation.min_jacobian(phase) == pytest.approx(1.0, abs=1e-12)
+        assert relaxation.min_orientation(phase) == pytest.approx(-1.0, abs=1e-12)
+        assert relaxation.min_orientation(phase, between=True) == pytest.approx(-1.0, abs=1e-12)
+    model.u.interpolate(lambda x: np.vstack([-0.2 * x[0], -0.5 * x[1]]))
+    assert relaxation.min_orientation(SUBSTRATE) == pytest.approx(0.5 * 0.8, rel=1e-12)  # the plane: 0.8·0.5 < 0.8
+    assert relaxation.min_orientation(SUBSTRATE, between=True) == pytest.approx(0.4, rel=1e-12)

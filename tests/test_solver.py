@@ -51,6 +51,8 @@ def test_energy_descends_and_volume_is_conserved(soft_reference):
     assert np.all(np.diff(energy) <= 2e-11)
     # measured 3.0e-15
     assert abs(float(ds.volume_error)) <= 10 * VOLUME_TOLERANCE
+    # no substrate cell folded, not even between its quadrature points (measured: 0.97)
+    assert 0 < float(ds.min_orientation) == result.min_orientation
 
 
 def test_soft_substrate_ridge_and_indentation(soft_reference):

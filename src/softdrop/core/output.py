@@ -57,6 +57,7 @@ SCALARS: dict[str, tuple[str, str]] = {
     "surface_stretch_max_ls": ("1", "largest surface stretch J_s on the liquid-substrate interface"),
     "surface_energy_min": ("mN/m", "smallest surface energy density W_ij(J_s) of the solid interfaces over the stretches reached (must be positive)"),
     "liquid_min_jacobian": ("1", "smallest det F of the liquid's mesh at the end (the liquid interior carries no energy: a mesh folded during the flow is replaced by its harmonic extension, softdrop.solver.liquid_mesh)"),
+    "min_orientation": ("1", "smallest in-plane Jacobian or hoop stretch of the substrate's cells at the end, at their quadrature points, centroids and edge midpoints (<= 0: a P2 cell folded between the points where the energy is evaluated; docs/numerics.md)"),
     "pressure": ("kPa", "liquid pressure over the air's: the Lagrange multiplier of the volume constraint"),
     "stretch_radius": ("um", "largest deformed distance from the contact line of a substrate P2 node where the stretch sqrt(tr(F^T F)/3) exceeds 1.1 (NaN: not resolved, within the cells touching the contact line)"),
     "converged": ("1", "1 if a stationary state was reached"),

@@ -169,6 +169,7 @@ def run_case(spec: CaseSpec, comm=None, msh=None, quiet: bool = False, initial_g
     values.update(
         pressure=result.pressure,
         liquid_min_jacobian=result.liquid_min_jacobian,
+        min_orientation=result.min_orientation,
         converged=float(result.converged),
         n_steps=result.n_steps,
         n_rejected=result.n_rejected,

@@ -227,6 +227,12 @@ class DropletModel:
         F = ufl.Identity(3) + D
         dJ = dilatation(D)
         self.F, self.J = F, 1 + dJ
+        # J = det F is the in-plane Jacobian det ∂(χ_r, χ_z)/∂(r, z) times the hoop stretch χ_r/r:
+        # J > 0 alone admits a cell folded in its plane and across the axis at once, the signs
+        # cancelling. An orientation-preserving deformation keeps both factors positive
+        # (Relaxation.min_orientation tests them).
+        self.plane_jacobian = (1 + D[0, 0]) * (1 + D[2, 2]) - D[0, 2] * D[2, 0]
+        self.hoop_stretch = 1 + D[1, 1]
         # The case's numbers enter the forms as Constants, not as literals: FFCx compiles a form
         # per signature, and a literal G, γ or contact point makes every case of a sweep a new
         # signature (a cold compile took 20 s of a 26 s coarse relaxation; docs/numerics.md).

@@ -54,6 +54,7 @@ from dataclasses import dataclass, field
 
 import dolfinx_solver  # noqa: F401  (must precede dolfinx and petsc4py)
 import numpy as np
+import ufl
 from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
 from petsc4py import PETSc
@@ -145,6 +146,7 @@ class RelaxationResult:
     time_line_search: float = 0.0
     pressure: float = math.nan  # the volume constraint's multiplier at the end (kPa)
     liquid_min_jacobian: float = math.nan  # smallest det F in the liquid at the end
+    min_orientation: float = math.nan  # Relaxation.min_orientation(SUBSTRATE, between=True) at the end
     liquid_untangled: bool = False  # the liquid interior folded and was replaced (liquid_mesh)
     stiff_start_steps: int = 0  # accepted steps with the stiff start's ΔK > 0 (STIFF_START_PRESSURE)
 
@@ -188,6 +190,19 @@ class Relaxation:
         self._jacobian_expression = jit.expression(
             model.J, _quadrature_points(model.mesh, CELL_QUADRATURE_DEGREE)
         )
+        # Orientation (model.plane_jacobian, model.hoop_stretch): a step is admissible when both are
+        # positive at the quadrature points, where the energy sees the deformation. The diagnostic
+        # ``min_orientation`` of the result also tests each cell's centroid and edge midpoints
+        # (ORIENTATION_POINTS; the hoop stretch, with its 1/r, not on the axis), between which the
+        # three-point rule does not see a P2 cell fold (docs/numerics.md, "Folds between the
+        # quadrature points").
+        quadrature = _quadrature_points(model.mesh, CELL_QUADRATURE_DEGREE)
+        orientation = ufl.min_value(model.plane_jacobian, model.hoop_stretch)
+        self._orientation_expressions = {
+            False: (jit.expression(orientation, quadrature),),
+            True: (jit.expression(orientation, np.vstack([quadrature, ORIENTATION_POINTS[-1:]])),
+                   jit.expression(model.plane_jacobian, ORIENTATION_POINTS[:-1])),
+        }
         owned = _num_owned_cells(model.mesh)
         self._phase_cells = {phase: cells[cells < owned].astype(np.int32)
                              for phase in (SUBSTRATE, LIQUID) for cells in [model.cell_tags.find(phase)]}
@@ -438,6 +453,18 @@ class Relaxation:
         local = float(values.min()) if values.size else math.inf
         return self.model.mesh.comm.allreduce(local, op=MPI.MIN)
 
+    def min_orientation(self, phase: int = SUBSTRATE, between: bool = False) -> float:
+        """Smallest of the in-plane Jacobian and the hoop stretch χ_r/r over ``phase``'s cells at
+        their quadrature points (≤ 0: a cell folded in its plane or across the axis, also where
+        det F, their product, stays positive; :attr:`DropletModel.plane_jacobian`); ``between``:
+        also at the centroids and (the in-plane Jacobian) the edge midpoints."""
+        from mpi4py import MPI
+
+        cells = self._phase_cells[phase]
+        local = min(float(e.eval(self.model.mesh, cells).min()) for e in self._orientation_expressions[between]) \
+            if cells.size else math.inf
+        return self.model.mesh.comm.allreduce(local, op=MPI.MIN)
+
     def untangle_liquid(self) -> None:
         """Replace a folded liquid interior by the harmonic one (:mod:`softdrop.solver.liquid_mesh`);
         the energy, the volume and the boundary do not change. Records the smallest liquid det F
@@ -508,8 +535,8 @@ class Relaxation:
                     self._newton()
                 else:
                     ratio = self._linearised_step()
-                if self.min_jacobian(SUBSTRATE) <= 0:
-                    raise NewtonFailure("folded substrate element (det F <= 0)")
+                if self.min_orientation(SUBSTRATE) <= 0:
+                    raise NewtonFailure("folded substrate element (det F <= 0, in its plane or across the axis)")
                 energy_new = model.relative_energy()
                 if energy_new > energy + 100 * self._round_off(energy):
                     raise NewtonFailure("energy increased")
@@ -559,6 +586,7 @@ class Relaxation:
         if not res.converged:
             res.status += self._diagnosis()
         self.untangle_liquid()
+        res.min_orientation = self.min_orientation(SUBSTRATE, between=True)
         if res.liquid_min_jacobian <= 0:
             # The harmonic map of a simple boundary onto a convex section does not fold: the
             # interfaces themselves cross (each other or the axis), which no stationary state does.
@@ -614,6 +642,11 @@ def next_time_step(tau: float, ceiling: float, *, scheme: str, ratio: float, new
 
 def _num_owned_cells(mesh) -> int:
     return mesh.topology.index_map(mesh.topology.dim).size_local
+
+
+#: Points of the reference triangle where the orientation is tested besides the quadrature
+#: points: the three edge midpoints, then the centroid.
+ORIENTATION_POINTS = np.array([[0.5, 0.0], [0.5, 0.5], [0.0, 0.5], [1.0 / 3.0, 1.0 / 3.0]])
 
 
 def _quadrature_points(mesh, degree: int):

@@ -13,7 +13,7 @@
 # R/ℓ = 1e-3 … 1e3. The droplet sinks and its contact line moves inwards as R/ℓ falls, so the
 # r_x grid follows the optimum r_x* found on coarse meshes (0.56 R at R/ℓ = 1e-3, Neumann set;
 # 0.68–0.72 R at 0.1; 0.89 R at 1; 0.98 R at 10): one block per range. The pinned-contact-line
-# check refuses r_x/ℓ < 5e-4 (softdrop.solver.mesh.R_OVER_ELL_RANGE), hence no factor below 0.5 at
+# check refuses r_x/ℓ < 5e-4 (softdrop.core.materials.R_OVER_ELL_RANGE), hence no factor below 0.5 at
 # R/ℓ = 1e-3. The hybrid droplet (ϑ_s = 0) is engulfed as R/ℓ → 0 and its energy keeps falling
 # towards r_x → 0: for R/ℓ ≤ 0.01 its fit is `outside_grid` on purpose (docs/regime-map.md).
 # Every case meshes for its own ℓ (`--lambda-c`, mesh stem `_lc<ℓ>`; tests/test_mesh_length.py).

@@ -10,7 +10,7 @@ from pathlib import Path
 import yaml
 
 from softdrop.core.materials import case_tensions
-from softdrop.solver.mesh import R_OVER_ELL_RANGE
+from softdrop.core.materials import R_OVER_ELL_RANGE
 from softdrop.study import config as sd
 
 REPO = Path(__file__).resolve().parents[1]

@@ -94,6 +94,15 @@ def test_tensions_without_a_neumann_triangle_name_the_tension():
     assert err.value.key == "studies.s.gamma_al" and "Neumann" in str(err.value)
 
 
+def test_a_case_outside_the_solvers_range_of_r_over_ell_is_refused_at_parse_time():
+    """G = 1e-3 kPa puts R/ℓ = r_x G/γ_al ≈ 5e-5 below the validated 5e-4 (softdrop.core.materials.
+    R_OVER_ELL_RANGE): the relax jobs would each fail; the config check says so first."""
+    with pytest.raises(sd.ConfigError) as err:
+        validate(with_("studies.s.G", [224.0, 1e-3]))
+    assert err.value.key == "studies.s.G" and "R/ℓ" in str(err.value) and "G = 0.001" in str(err.value)
+    validate(with_("studies.s.G", [224.0, 1.0]))  # R/ℓ ≈ 0.05: inside
+
+
 def test_partial_tensions_and_theta_s_with_explicit_tensions_are_rejected():
     with pytest.raises(sd.ConfigError) as err:
         validate(with_("studies.s.gamma_as", 15.0))

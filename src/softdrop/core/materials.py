@@ -271,6 +271,24 @@ def elastocapillary_length(gamma: float, G: float) -> float:
     return require_positive("gamma", gamma) / require_positive("G", G)
 
 
+#: The range of R/ℓ = r_x G/γ_al the solver and its presets are validated for (docs/numerics.md):
+#: softer, the substrate's K = 1000 G falls far below the droplet's Laplace pressure and the
+#: substrate is crushed before it can flow; stiffer, the contact-line elements (∝ ℓ) approach the
+#: round-off of the domain's coordinates.
+R_OVER_ELL_RANGE = (5e-4, 1e6)
+
+
+def check_regime(rx: float, elastocapillary_length: float) -> None:
+    """Raise ValueError unless R/ℓ = r_x/ℓ lies in :data:`R_OVER_ELL_RANGE`."""
+    low, high = R_OVER_ELL_RANGE
+    ratio = rx / elastocapillary_length
+    if not low <= ratio <= high:
+        raise ValueError(
+            f"R/ℓ = rx·G/gamma_al = {ratio:.3g} (rx = {rx:g} µm, ℓ = {elastocapillary_length:.3g} µm) is outside "
+            f"[{low:g}, {high:g}], the range the solver and its mesh presets are validated for"
+        )
+
+
 @dataclass(frozen=True)
 class Substrate:
     """A PDMS substrate with its liquid (PS) partner.

@@ -15,7 +15,7 @@ from dataclasses import asdict, dataclass, field
 from softdrop.core import materials, registry
 from softdrop.core.hypotheses import Softening, SurfaceElasticity
 from softdrop.core.registry import ENERGY_VARIANTS
-from softdrop.solver.mesh import Geometry, Resolution, check_regime
+from softdrop.solver.mesh import Geometry, Resolution
 
 
 @dataclass(frozen=True)
@@ -85,7 +85,7 @@ class CaseSpec:
         if energy not in ENERGY_VARIANTS:
             raise ValueError(f"energy must be one of {ENERGY_VARIANTS}, got {energy!r}")
         tensions = materials.case_tensions(sub, *(given[k] for k in ("theta_s", *registry.TENSIONS)))
-        check_regime(given["rx"], tensions.gamma_al / G)
+        materials.check_regime(given["rx"], tensions.gamma_al / G)
         H = sub.H if H is None else given["H"]
         geometry = Geometry.create(given["volume"], given["rx"], H, given["L"], initial_shape)
         # The refinement length: the case's own elastocapillary length γ_al/G, unless given

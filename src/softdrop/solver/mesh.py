@@ -90,12 +90,6 @@ DEFAULT_L_OVER_RX = 3.0
 #: The far-field element size is at most this fraction of H: P2 elements across a thin layer.
 FAR_FIELD_ELEMENTS_PER_H = 2.0
 
-#: The range of R/ℓ = r_x G/γ_al the solver and its presets are validated for (docs/numerics.md):
-#: softer, the substrate's K = 1000 G falls far below the droplet's Laplace pressure and the
-#: substrate is crushed before it can flow; stiffer, the contact-line elements (∝ ℓ) approach the
-#: round-off of the domain's coordinates.
-R_OVER_ELL_RANGE = (5e-4, 1e6)
-
 #: The smallest element a preset may ask for, relative to the domain's size max(H, r_x): meshing and
 #: relaxation were measured to work down to 7e-10 (h_min = 5e-9 µm on H = 7 µm, docs/numerics.md).
 MIN_RELATIVE_SIZE = 5e-10
@@ -109,17 +103,6 @@ LIQUID_SHAPES = registry.INITIAL_SHAPES
 #: ridge deforms it; under the droplet the indentation varies on the scale r_x ≫ δ), growing at
 #: the preset's rate beyond.
 SOFTENING_ELEMENTS = 4.0
-
-
-def check_regime(rx: float, elastocapillary_length: float) -> None:
-    """Raise ValueError unless R/ℓ = r_x/ℓ lies in :data:`R_OVER_ELL_RANGE`."""
-    low, high = R_OVER_ELL_RANGE
-    ratio = rx / elastocapillary_length
-    if not low <= ratio <= high:
-        raise ValueError(
-            f"R/ℓ = rx·G/gamma_al = {ratio:.3g} (rx = {rx:g} µm, ℓ = {elastocapillary_length:.3g} µm) is outside "
-            f"[{low:g}, {high:g}], the range the solver and its mesh presets are validated for"
-        )
 
 
 @dataclass(frozen=True)

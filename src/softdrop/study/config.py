@@ -246,7 +246,7 @@ def _block_cases(name: str, key: str, block: dict, dims: tuple[str, ...], kinds:
 
     ``fixed_lambda``: the study's mesh preset sets ``lambda_c`` itself (one mesh for all cases)."""
     from softdrop.core.geometry import cap_base_radius
-    from softdrop.core.materials import get_substrate
+    from softdrop.core.materials import check_regime, get_substrate
 
     rx_kind, factors = rx_factors(block["rx"]) if "rx" in block else ("relative", [])  # search: no grid
     if kinds.setdefault("rx", rx_kind) != rx_kind:
@@ -285,6 +285,11 @@ def _block_cases(name: str, key: str, block: dict, dims: tuple[str, ...], kinds:
                 rx_abs = [fmt(f * cap) for f in factors]
                 if len(set(rx_abs)) != len(rx_abs):
                     raise ConfigError(f"{key}.rx", "r_x grid points coincide after rounding")
+            for rx in rx_abs:  # the solver refuses R/ℓ outside its validated range: say so before any job
+                try:
+                    check_regime(float(rx), tensions.gamma_al / float(values["G"]))
+                except ValueError as err:
+                    raise ConfigError(f"{key}.G", f"{err} (case {values['substrate']}, G = {values['G']} kPa)") from None
             if rx_abs and "L" not in values and max(map(float, rx_abs)) > float(values["H"]):
                 # The default L = max(3H, 3 r_x) (softdrop.solver.mesh.default_outer_radius) would move the
                 # wall with r_x on a layer thinner than the droplet, and E(r_x) would include the energy of

@@ -112,3 +112,27 @@ def test_a_cell_folded_in_its_plane_and_across_the_axis_is_inadmissible():
     model.u.interpolate(lambda x: np.vstack([-0.2 * x[0], -0.5 * x[1]]))
     assert relaxation.min_orientation(SUBSTRATE) == pytest.approx(0.5 * 0.8, rel=1e-12)  # the plane: 0.8·0.5 < 0.8
     assert relaxation.min_orientation(SUBSTRATE, between=True) == pytest.approx(0.4, rel=1e-12)
+
+
+def test_a_cell_folded_between_its_quadrature_points_shows_in_min_orientation_only():
+    """Moving the midside node of one edge a fraction t of the way to the opposite vertex makes the
+    cell's in-plane Jacobian 1 − 2t at that edge's midpoint but 1 − 5t/3 at the nearest point of the
+    three-point rule (an affine cell, the quadratic map exact): at t = 0.55 the step test (quadrature
+    points) accepts it, min_orientation (also centroids and edge midpoints) sees the fold."""
+    from mpi4py import MPI
+
+    from softdrop.solver.mesh import SUBSTRATE
+
+    spec = CaseSpec.create("SG186", 0.85, 1.0, resolution="coarse")
+    model = DropletModel(create_mesh(MPI.COMM_WORLD, spec.geometry, spec.resolution), spec.geometry,
+                         Parameters.create(spec.G, spec.tensions))
+    relaxation = Relaxation(model, Settings(quiet=True))
+    X = model.V.tabulate_dof_coordinates()[:, :2]
+    # a substrate cell away from the axis (the hoop stretch stays ≈ 1); basix P2 dofs: the vertices,
+    # then the edge midpoints, edge i opposite vertex i
+    cell = next(c for c in model.cell_tags.find(SUBSTRATE) if X[model.V.dofmap.cell_dofs(c), 0].min() > 0.5)
+    dofs = model.V.dofmap.cell_dofs(cell)
+    t = 0.55
+    model.u.x.array[2 * dofs[3]:2 * dofs[3] + 2] = t * (X[dofs[0]] - X[dofs[3]])
+    assert relaxation.min_orientation(SUBSTRATE) == pytest.approx(1 - 5 * t / 3, abs=1e-9)
+    assert relaxation.min_orientation(SUBSTRATE, between=True) == pytest.approx(1 - 2 * t, abs=1e-9)

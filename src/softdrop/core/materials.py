@@ -278,13 +278,13 @@ def elastocapillary_length(gamma: float, G: float) -> float:
 R_OVER_ELL_RANGE = (5e-4, 1e6)
 
 
-def check_regime(rx: float, elastocapillary_length: float) -> None:
-    """Raise ValueError unless R/ℓ = r_x/ℓ lies in :data:`R_OVER_ELL_RANGE`."""
+def check_regime(rx: float, ell: float) -> None:
+    """Raise ValueError unless R/ℓ = r_x/ℓ lies in :data:`R_OVER_ELL_RANGE` (r_x and ℓ = γ_al/G in µm)."""
     low, high = R_OVER_ELL_RANGE
-    ratio = rx / elastocapillary_length
+    ratio = rx / ell
     if not low <= ratio <= high:
         raise ValueError(
-            f"R/ℓ = rx·G/gamma_al = {ratio:.3g} (rx = {rx:g} µm, ℓ = {elastocapillary_length:.3g} µm) is outside "
+            f"R/ℓ = rx·G/gamma_al = {ratio:.3g} (rx = {rx:g} µm, ℓ = {ell:.3g} µm) is outside "
             f"[{low:g}, {high:g}], the range the solver and its mesh presets are validated for"
         )
 

@@ -187,16 +187,14 @@ class Relaxation:
         self.du = fem_petsc.create_vector(model.V)
         self.work = fem_petsc.create_vector(model.V)
         self.ksp = self.create_linear_solver(self.A)
-        self._jacobian_expression = jit.expression(
-            model.J, _quadrature_points(model.mesh, CELL_QUADRATURE_DEGREE)
-        )
+        quadrature = _quadrature_points(model.mesh, CELL_QUADRATURE_DEGREE)
+        self._jacobian_expression = jit.expression(model.J, quadrature)
         # Orientation (model.plane_jacobian, model.hoop_stretch): a step is admissible when both are
         # positive at the quadrature points, where the energy sees the deformation. The diagnostic
         # ``min_orientation`` of the result also tests each cell's centroid and edge midpoints
         # (ORIENTATION_POINTS; the hoop stretch, with its 1/r, not on the axis), between which the
         # three-point rule does not see a P2 cell fold (docs/numerics.md, "Folds between the
         # quadrature points").
-        quadrature = _quadrature_points(model.mesh, CELL_QUADRATURE_DEGREE)
         orientation = ufl.min_value(model.plane_jacobian, model.hoop_stretch)
         self._orientation_expressions = {
             False: (jit.expression(orientation, quadrature),),

@@ -4,7 +4,7 @@
     fd = central_differences(model, relaxation, state=2e-3, direction=1.0, eps=1e-6, seed=1)
     assert fd.matrix_error <= 1e-6
 
-At a random displacement x (``state`` × standard normal, boundary conditions applied, τ = 0.3, liquid pressure
+At a random displacement x (``state`` × standard normal, plus ``base``; boundary conditions applied, τ = 0.3, liquid pressure
 ``pressure``) and a random direction d it compares, along ±eps d: the Newton matrix (sparse part plus the mesh
 functional's dense part U C Uᵀ) with the difference of the gradients; the incremental energy Φ_τ's difference
 with (gradient + p g)·d; the liquid volume's difference with g·d. x is left at the state, so a test can go on.
@@ -19,11 +19,17 @@ from dolfinx.fem import petsc as fem_petsc
 
 
 def central_differences(model, relaxation, state: float, direction: float, eps: float, seed: int,
-                        pressure: float = 30.0) -> SimpleNamespace:
+                        pressure: float = 30.0, base=None) -> SimpleNamespace:
+    """``base(points)``, if given: a displacement (n × 2, µm) at the nodes' reference points (n × 2)
+    that the random state is added to."""
     relaxation.pressure = pressure
     rng = np.random.default_rng(seed)
     x = model.u.x.petsc_vec
-    x.setArray(state * rng.standard_normal(x.getLocalSize()))
+    values = state * rng.standard_normal(x.getLocalSize())
+    if base is not None:
+        n = x.getLocalSize() // 2
+        values += base(model.V.tabulate_dof_coordinates()[:n, :2]).reshape(-1)
+    x.setArray(values)
     fem_petsc.set_bc(x, model.bcs)
     model.u.x.scatter_forward()
     model.tau.value = 0.3

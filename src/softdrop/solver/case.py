@@ -160,7 +160,8 @@ def run_case(spec: CaseSpec, comm=None, msh=None, quiet: bool = False, initial_g
     values, curves = observables(model)
     substrate = SubstrateFields(model)
     values["stretch_radius"] = substrate.radius_above()
-    values["energy_physical"] = values["energy"] - values["energy_mesh"]  # what the r_x fit minimises
+    # what the r_x fit minimises: the energy without its numerical terms (softdrop.solver.model)
+    values["energy_physical"] = values["energy"] - values["energy_mesh"] - values["energy_barrier"]
     # W_ij > 0 over the stretches reached (softdrop.core.hypotheses): else the state is no
     # physical solution of the model, reported as failed.
     surface_failure = values.pop("surface_energy_status")

@@ -51,6 +51,18 @@ to in the continuum; its normal force is a surface-tension perturbation k(1 − 
 bounded whatever the overall compression of Γ_al. On a mesh it acts like a mesh dependence and
 is reported as ``energy_mesh`` (its size against the mesh error: docs/numerics.md).
 
+A second numerical term keeps the substrate's P2 cells from folding *between* the quadrature
+points, where the three-point rule does not see det F (docs/numerics.md, "Folds between the
+quadrature points"): a logarithmic barrier on the in-plane Jacobian j and the hoop stretch h of
+each substrate cell at its vertices, edge midpoints and centroid,
+
+    E_barrier = μ_b 2π r_x Σ_cells |T| Σ_p (1/7) β(q_p),   β(q) = −ln(q/ε) + q/ε − 1 for q < ε, else 0,
+
+for q = j and q = h, ε = :data:`ORIENTATION_BARRIER_THRESHOLD`, μ_b = :data:`ORIENTATION_BARRIER_MODULUS`·G.
+It is zero with its force and Hessian wherever every such point has j, h ≥ ε (every stationary
+state of the paper's regime), and infinite at a fold, which the line search then refuses. It is
+reported as ``energy_barrier`` and, like ``energy_mesh``, left out of ``energy_physical``.
+
 Energies are assembled *relative to the far-field state* u₀ (undeformed interfaces, substrate
 uniformly compressed as by the literal energy alone): each surface integrand is
 γ(|cof F N| − 1) and each substrate density W(F) − W(F₀), so that the objective seen by Newton's
@@ -99,6 +111,19 @@ VOLUME_QUADRATURE_DEGREE = 4
 #: Facet integrals of |cof F N| r (a square root of a quadratic along each edge): degree 4 is
 #: converged against degree 8 far below the stopping tolerance (docs/numerics.md).
 FACET_QUADRATURE_DEGREE = 4
+#: The orientation barrier (module docstring): active where the in-plane Jacobian or the hoop
+#: stretch of a substrate cell falls below ORIENTATION_BARRIER_THRESHOLD at one of its
+#: ORIENTATION_BARRIER_POINTS; its modulus is ORIENTATION_BARRIER_MODULUS·G. Measured
+#: (docs/numerics.md, "The orientation barrier"): the twelve points of benchmarks/regimes.py keep
+#: every observable, and the fold-free ones every Newton count; the soft thin-layer corner converges;
+#: thresholds 0.001, 0.05 and 0.1 and moduli 1 and 10 G give the same Newton counts where tried.
+ORIENTATION_BARRIER_THRESHOLD = 0.1
+ORIENTATION_BARRIER_MODULUS = 10.0
+#: Reference-triangle points of the barrier, equally weighted: the vertices, the edge midpoints
+#: and the centroid (a P2 cell's j is quadratic: these see it fold where the three quadrature
+#: points do not).
+ORIENTATION_BARRIER_POINTS = np.array(
+    [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.5, 0.0], [0.5, 0.5], [0.0, 0.5], [1.0 / 3.0, 1.0 / 3.0]])
 
 
 @dataclass(frozen=True)
@@ -340,6 +365,26 @@ class DropletModel:
         self.mesh_gradients = [jit.form(ufl.derivative(f, u, v)) for f in mesh_integrals]
         self.mesh_hessians = [jit.form(ufl.derivative(ufl.derivative(f, u, v), u, du)) for f in mesh_integrals]
 
+        # The orientation barrier (module docstring), in forms of its own (its custom rule). On the
+        # axis the hoop stretch χ_r/r is its limit 1 + ∂u_r/∂r.
+        barrier_points = ORIENTATION_BARRIER_POINTS
+        dx_barrier = ufl.Measure("dx", domain=mesh, subdomain_data=self.cell_tags, metadata={
+            "quadrature_rule": "custom", "quadrature_points": barrier_points,
+            "quadrature_weights": np.full(len(barrier_points), 0.5 / len(barrier_points))})
+        eps, mu_b = ORIENTATION_BARRIER_THRESHOLD, self.constant(ORIENTATION_BARRIER_MODULUS * params.G)
+
+        def barrier_density(q):
+            s_q = q / eps
+            return ufl.conditional(ufl.lt(s_q, 1.0), mu_b * (-ufl.ln(s_q) + s_q - 1), 0.0)
+
+        r_axis = 1e-9 * geometry.rx
+        hoop = ufl.conditional(ufl.gt(r, r_axis), 1 + u[0] / ufl.max_value(r, r_axis), 1 + u[0].dx(0))
+        barrier_ufl = (barrier_density(self.plane_jacobian) + barrier_density(hoop)) * (2 * np.pi * geometry.rx) \
+            * dx_barrier(SUBSTRATE)  # kPa·µm³ = fJ
+        self.barrier_energy = jit.form(barrier_ufl)
+        self.barrier_gradient = jit.form(ufl.derivative(barrier_ufl, u, v))
+        self.barrier_hessian = jit.form(ufl.derivative(ufl.derivative(barrier_ufl, u, v), u, du))
+
         # Reference interface areas |Γ⁰_ij| (µm²) for the full energies.
         self.reference_areas = {
             "as": self._assemble(jit.form(two_pi_r * ds(GAMMA_AS))),
@@ -435,6 +480,7 @@ class DropletModel:
         and the liquid's mesh-quality terms."""
         parts = {k: self._assemble(f) for k, f in self.energy_forms.items()}
         parts["mesh"] = self.mesh_energy()[0]
+        parts["barrier"] = self._assemble(self.barrier_energy)
         for key, density in self.far_field_density.items():
             parts[key] += density * self.modulus_volume
         for key, area in self.reference_areas.items():
@@ -444,7 +490,7 @@ class DropletModel:
     def relative_energy(self) -> float:
         """F(u) − F(u₀) (fJ), with u₀ the far-field state (undeformed interfaces, uniformly
         compressed substrate), assembled without the constants Σ γ_ij |Γ⁰_ij| + W(F₀)|Ω⁰_s|."""
-        return sum(self._assemble(f) for f in self.energy_forms.values()) + self.mesh_energy()[0]
+        return sum(self._assemble(f) for f in self.energy_forms.values()) + self.numerical_energy()
 
     def reference_energy(self) -> float:
         """F(u₀) = Σ γ_ij |Γ⁰_ij| + W(F₀)|Ω⁰_s| (fJ)."""
@@ -453,4 +499,8 @@ class DropletModel:
 
     def incremental_value(self) -> float:
         """Φ_τ(u) − F(u₀) (fJ)."""
-        return self._assemble(self.incremental) + self.mesh_energy()[0]
+        return self._assemble(self.incremental) + self.numerical_energy()
+
+    def numerical_energy(self) -> float:
+        """E_mesh + E_barrier (fJ): the numerical terms of the energy (module docstring)."""
+        return self.mesh_energy()[0] + self._assemble(self.barrier_energy)

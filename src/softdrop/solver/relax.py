@@ -179,6 +179,8 @@ class Relaxation:
         # The mesh functional's integrals S_i: Hessians, gradients ∇S_i = the columns of U, and
         # A⁻¹U; the Hessian's dense part is U C Uᵀ with C = ∂²E_mesh/∂S_i∂S_j.
         self.H_mesh = [fem_petsc.create_matrix(f) for f in model.mesh_hessians]
+        self.H_barrier = fem_petsc.create_matrix(model.barrier_hessian)
+        self.g_barrier = fem_petsc.create_vector(model.V)
         self.U = [fem_petsc.create_vector(model.V) for _ in model.mesh_gradients]
         self.Z = [fem_petsc.create_vector(model.V) for _ in model.mesh_gradients]
         self.dense = np.zeros((len(self.U), len(self.U)))  # C
@@ -225,7 +227,7 @@ class Relaxation:
         return vec
 
     def assemble_gradient(self) -> PETSc.Vec:
-        """∇_u of the Lagrangian Φ_τ(u) + E_mesh(u) − p (V(u) − V⁰) at the current u and
+        """∇_u of the Lagrangian Φ_τ(u) + E_mesh(u) + E_barrier(u) − p (V(u) − V⁰) at the current u and
         multiplier p. Also assembles g = ∂V/∂u into ``g_volume`` and the mesh functional's
         ∇S_i into ``U``. Returns the vector (owned by self)."""
         model = self.model
@@ -234,10 +236,11 @@ class Relaxation:
         for coefficient, vec, form in zip(dE, self.U, model.mesh_gradients):
             b.axpy(coefficient, self._assemble_vector(vec, form))
         b.axpy(-self.pressure, self._assemble_vector(self.g_volume, model.volume_gradient))
+        b.axpy(1.0, self._assemble_vector(self.g_barrier, model.barrier_gradient))
         return b
 
     def assemble_hessian(self, shift: float = 0.0) -> PETSc.Mat:
-        """The sparse part of ∇²_u of the Lagrangian, ∇²Φ_τ + Σ ∂_iE_mesh ∇²S_i − p ∂²V, plus
+        """The sparse part of ∇²_u of the Lagrangian, ∇²Φ_τ + Σ ∂_iE_mesh ∇²S_i + ∇²E_barrier − p ∂²V, plus
         ``shift``·M (the dissipation metric), into the returned matrix (owned by self). The
         dense part U C Uᵀ (``U``, ``dense``, from :meth:`assemble_gradient`) is applied in
         :meth:`solve_bordered`."""
@@ -249,6 +252,7 @@ class Relaxation:
         self.A.assemble()
         terms = [(self.H_volume, model.volume_hessian, -self.pressure)]
         terms += list(zip(self.H_mesh, model.mesh_hessians, dE))
+        terms.append((self.H_barrier, model.barrier_hessian, 1.0))
         for matrix, form, coefficient in terms:
             matrix.zeroEntries()
             fem_petsc.assemble_matrix(matrix, form, bcs=model.bcs, diag=0.0)
@@ -604,13 +608,14 @@ class Relaxation:
         """What a failed relaxation's status adds: when the liquid pressure exceeds the
         substrate's bulk modulus, K/2 (J − 1)² cannot carry it (its largest restoring pressure
         is K, at J = 0), and a substrate that cannot flow away from under the droplet (a thin
-        layer on the soft side of the map) has no stationary state with det F > 0; the run ends
-        on folded elements or in a slow crush (measurements: docs/numerics.md, "The soft
-        thin-layer corner")."""
+        layer on the soft side of the map) must carry the rest by shear of a squeezed film
+        (measurements: docs/numerics.md, "The soft thin-layer corner" and "The orientation
+        barrier")."""
         K = self.model.params.K
         if self.pressure > K:
             return (f"; the liquid pressure {self.pressure:.3g} kPa exceeds the substrate's bulk modulus K = {K:.3g} kPa, "
-                    "which a confined substrate cannot carry (a larger --K removes this cause)")
+                    "which K/2 (J - 1)^2 alone cannot carry: a confined layer must carry the rest by shear "
+                    "(a larger --K removes this cause)")
         return ""
 
     def _log(self, message: str):

@@ -3,8 +3,9 @@
 The stationary state of a relaxation depends on the initial radius r_x (the contact line is
 pinned, see the paper's appendix); the paper computes the stationary energy E for a few r_x
 (e.g. 7), fits a 4th-order polynomial and takes its minimum r_x* as the optimised radius. The
-energy fitted is the *physical* one, ``energy_physical`` = energy − energy_mesh: the liquid's
-mesh-quality terms are a property of the mesh, not of the droplet (:mod:`softdrop.solver.model`).
+energy fitted is the *physical* one, ``energy_physical`` = energy − energy_mesh − energy_barrier: the
+liquid's mesh-quality terms and the substrate's orientation barrier are properties of the mesh, not of
+the droplet (:mod:`softdrop.solver.model`).
 This module does that fit, carefully:
 
 * the polynomial is fitted in scaled variables, x = (r_x − c)/h with c, h the centre and
@@ -55,7 +56,7 @@ class FitResult(JsonRecord):
     rx_opt: float = field(default=math.nan, metadata=variable(
         "rx_opt", "um", "optimised initial radius r_x* (minimum of the fitted energy; NaN unless inside the grid)"))
     energy_opt: float = field(default=math.nan, metadata=variable(
-        "energy_opt", "fJ", f"fitted physical energy ({FITTED_ENERGY} = energy - energy_mesh) at r_x*"))
+        "energy_opt", "fJ", f"fitted physical energy ({FITTED_ENERGY} = energy - energy_mesh - energy_barrier) at r_x*"))
     inside_grid: bool = field(default=False, metadata=variable(
         "fit_inside_grid", "1", "r_x* lies inside the r_x grid (1) or not (0)"))
     residual: float = field(default=math.nan, metadata=variable(

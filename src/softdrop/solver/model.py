@@ -115,8 +115,10 @@ FACET_QUADRATURE_DEGREE = 4
 #: stretch of a substrate cell falls below ORIENTATION_BARRIER_THRESHOLD at one of its
 #: ORIENTATION_BARRIER_POINTS; its modulus is ORIENTATION_BARRIER_MODULUS·G. Measured
 #: (docs/numerics.md, "The orientation barrier"): the twelve points of benchmarks/regimes.py keep
-#: every observable, and the fold-free ones every Newton count; the soft thin-layer corner converges;
-#: thresholds 0.001, 0.05 and 0.1 and moduli 1 and 10 G give the same Newton counts where tried.
+#: every printed observable, eight of them every Newton count; lens13 takes 109 instead of 194 and
+#: ends fold-free; the soft thin-layer corner converges wherever p < K. Thresholds 0.001–0.1 and
+#: moduli 1–10 G give 73–84, 49–54 and 55 Newton iterations on the liquid-like points lens,
+#: lens-thick and engulfed (79, 33 and 44 without the barrier).
 ORIENTATION_BARRIER_THRESHOLD = 0.1
 ORIENTATION_BARRIER_MODULUS = 10.0
 #: Reference-triangle points of the barrier, equally weighted: the vertices, the edge midpoints

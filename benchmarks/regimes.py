@@ -59,10 +59,13 @@ def parse_args(argv=None):
     p.add_argument("--sets", nargs="+", default=["hybrid", "neumann"], choices=("hybrid", "neumann"))
     p.add_argument("--only", nargs="+", help="only these named points")
     p.add_argument("--verbose", action="store_true", help="step log of every relaxation (stderr)")
+    p.add_argument("--orientation-barrier", action="store_true", help="relax with the orientation barrier "
+                   "(softdrop relax --orientation-barrier)")
+    p.add_argument("--max-steps", type=int, help="cap on pseudo-time steps (default: the solver's, 200)")
     return p.parse_args(argv)
 
 
-def map_case(r_over_ell: float, h_over_r: float, tension_set: str, R: float, resolution: str):
+def map_case(r_over_ell: float, h_over_r: float, tension_set: str, R: float, resolution: str, **settings):
     """The CaseSpec of one map point (SG186 tensions, or the Neumann set at ϑ_s = 40°)."""
     from softdrop.core import materials
     from softdrop.core.geometry import cap_volume
@@ -72,7 +75,7 @@ def map_case(r_over_ell: float, h_over_r: float, tension_set: str, R: float, res
     tensions = materials.case_tensions("SG186", theta_s)
     volume = cap_volume(R, R * math.tan(math.radians(tensions.young_angle) / 2))
     G = r_over_ell * tensions.gamma_al / R
-    return CaseSpec.create("SG186", volume, R, G=G, H=h_over_r * R, theta_s=theta_s, resolution=resolution)
+    return CaseSpec.create("SG186", volume, R, G=G, H=h_over_r * R, theta_s=theta_s, resolution=resolution, **settings)
 
 
 HEADER = (f"{'case':>20} {'R/l':>8} {'H/R':>6} {'set':>7} {'status':>10} {'newton':>6} {'steps':>5} {'rej':>4} "
@@ -111,21 +114,24 @@ def main(argv=None) -> int:
     print(f"softdrop regime map, resolution {args.resolution}; R = r_x = rigid-cap radius, V its volume, "
           f"everything else at its default", flush=True)
     print(HEADER, flush=True)
+    settings = {"orientation_barrier": True} if args.orientation_barrier else {}
+    if args.max_steps is not None:
+        settings["max_steps"] = args.max_steps
     if args.grid:
         for tension_set in args.sets:
             for r_over_ell in args.R_over_ell:
                 for h_over_r in args.H_over_R:
-                    spec = map_case(r_over_ell, h_over_r, tension_set, 1.0, args.resolution)
+                    spec = map_case(r_over_ell, h_over_r, tension_set, 1.0, args.resolution, **settings)
                     run("grid", spec, args.verbose)
         return 0
     for name, (substrate, volume, rx, kw) in PAPER.items():
         if args.only and name not in args.only:
             continue
-        run(name, CaseSpec.create(substrate, volume, rx, resolution=args.resolution, **kw), args.verbose)
+        run(name, CaseSpec.create(substrate, volume, rx, resolution=args.resolution, **{**kw, **settings}), args.verbose)
     for name, (r_over_ell, h_over_r, tension_set, R) in POINTS.items():
         if args.only and name not in args.only:
             continue
-        run(name, map_case(r_over_ell, h_over_r, tension_set, R, args.resolution), args.verbose)
+        run(name, map_case(r_over_ell, h_over_r, tension_set, R, args.resolution, **settings), args.verbose)
     return 0
 
 

@@ -1,12 +1,12 @@
-"""The soft thin-layer corner of the regime map (R/ℓ ≤ 1e-2, H/R ≤ 0.6): what the solver says
-there. The droplet squeezes the layer under it into a film; on the presets' meshes the P2 cells of
-that film fold between their quadrature points, where the three-point rule does not see det F,
-and the flow crept into such folds or failed on them. The orientation barrier of
-softdrop.solver.model refuses those folds, and the corner converges to fold-free states
-(docs/numerics.md, "The orientation barrier"). At R/ℓ = 1e-3 on H = 0.3 R the cap's Laplace
-pressure also exceeds the substrate's K = 1000 G, which K/2 (J − 1)² cannot carry (its largest
-restoring pressure is K, at J = 0): the stiff start carries the flow until p < K, and without it the
-status must name the pressure as the cause."""
+"""The soft thin-layer corner of the regime map (R/ℓ ≤ 1e-2, H/R ≤ 0.3): what the solver says
+there. At R/ℓ = 1e-3 on a layer H = 0.3 R the droplet's Laplace pressure exceeds the substrate's
+K = 1000 G, which K/2 (J − 1)² cannot carry (its largest restoring pressure is K, at J = 0), and
+the confined layer cannot flow away: the model has no stationary state with det F > 0. The
+relaxation must say so honestly — not converged, the cause named, the volume still exact — and
+the pressure cause must go away when K is raised (docs/numerics.md, "The soft thin-layer corner").
+With the orientation barrier (``--orientation-barrier``, softdrop.solver.model), which refuses the
+folds between the quadrature points that the squeezed film's cells make on these meshes, the corner
+converges (docs/numerics.md, "The orientation barrier")."""
 
 from __future__ import annotations
 
@@ -29,39 +29,20 @@ def corner_case(**kw) -> CaseSpec:
     return CaseSpec.create("SG186", volume, 1.0, G=1e-3 * t.gamma_al, H=0.3, resolution="coarse", **kw)
 
 
-def test_crushed_thin_layer_converges_fold_free_through_the_stiff_start():
+def test_crushed_thin_layer_is_reported_not_converged_with_its_cause():
     """The stiff start (softdrop.solver.relax) carries the droplet past the cap's pressure
-    (30 kPa > K = 18.8 kPa) until p < K or that flow is stationary. Before the orientation barrier
-    the squeezed layer then folded (measured, coarse: p = 15.2 kPa, 67 stiff steps, 117 Newton
-    iterations, failed); with it the relaxation converges to a fold-free state (measured: 187 Newton
-    iterations, 158 stiff steps, min_orientation 0.021) in which the droplet has squeezed the layer
-    on the axis from 0.3 µm to 7 nm (indentation 0.293 µm) at p = 18.83 kPa ≈ K (the confined film
-    carries the rest by shear; smallest det F at the quadrature points 0.43)."""
+    (30 kPa > K = 18.8 kPa) until p < K, but the squeezed layer then folds (measured, coarse:
+    p = 15.2 kPa, 67 stiff steps, 117 Newton iterations): the status names the fold, and the
+    liquid's boundary crossing itself exactly when it did (it did before the step-control ceiling
+    after a poor step, docs/numerics.md; now its harmonic interior keeps det F = 0.16)."""
     spec = corner_case()
     ds, model, result = run_case(spec, comm=MPI.COMM_SELF, quiet=True)
-    assert result.converged, result.status
+    assert not result.converged
     assert model.initial_pressure() > model.params.K and result.stiff_start_steps > 0
-    assert float(ds.indentation) < spec.geometry.H  # a film stays between the droplet and the wafer
-    assert float(ds.min_orientation) > 0  # not even folded between the quadrature points
+    assert "folded substrate element" in result.status
+    assert ("liquid's boundary folds or crosses the axis" in result.status) == (result.liquid_min_jacobian < 0)
+    assert ds.attrs["status"] == result.status
     assert abs(float(ds.volume_error)) <= 1e-12  # every accepted state keeps the exact volume
-    barrier = float(ds.energy_barrier)
-    assert 0 <= barrier < 1e-4 * abs(float(ds.energy_physical))
-    assert float(ds.energy_physical) == pytest.approx(float(ds.energy) - float(ds.energy_mesh) - barrier, abs=1e-9)
-
-
-def test_squeezed_layer_converges_fold_free():
-    """R/ℓ = 1e-2, H = 0.3 R (coarse, hybrid): p < K throughout, but the layer under the droplet
-    is squeezed into a film. Measured without the barrier: `max_steps` (400) with a cell folded
-    between its quadrature points (min_orientation −12.6); with it: converged, 107 Newton
-    iterations, min_orientation 0.049, energy_barrier 0.0078 fJ."""
-    t = materials.case_tensions("SG186", 0.0)
-    volume = cap_volume(1.0, math.tan(math.radians(t.young_angle) / 2))
-    spec = CaseSpec.create("SG186", volume, 1.0, G=1e-2 * t.gamma_al, H=0.3, resolution="coarse", max_steps=400)
-    ds, _, result = run_case(spec, comm=MPI.COMM_SELF, quiet=True)
-    assert result.converged, result.status
-    assert float(ds.min_orientation) > 0
-    assert abs(float(ds.volume_error)) <= 1e-12
-    assert 0 <= float(ds.energy_barrier) < 0.1  # fJ, against a stationary energy of 447 fJ
 
 
 def test_the_pressure_cause_goes_away_with_a_stiffer_substrate():
@@ -76,11 +57,46 @@ def test_the_pressure_cause_goes_away_with_a_stiffer_substrate():
 
 
 def test_without_the_stiff_start_the_pressure_is_named_as_the_cause():
-    """A run from the cap without the stiff start that ends while p > K says so in its status (the
-    flow itself now converges without the stiff start too: measured, coarse, 113 Newton
-    iterations; capped here at 5 steps, p = 19.3 kPa against K = 18.8 kPa)."""
-    spec = corner_case(stiff_start=False, max_steps=5)
+    """The flow from the cap without the stiff start crushes the layer while p > K (measured,
+    coarse: p = 19.7 kPa against K = 18.8 kPa after 64 Newton iterations); the status says so."""
+    spec = corner_case(stiff_start=False)
     _, model, result = run_case(spec, comm=MPI.COMM_SELF, quiet=True)
     assert not result.converged and result.stiff_start_steps == 0
     assert result.pressure > model.params.K
     assert "exceeds the substrate's bulk modulus" in result.status and "--K" in result.status
+
+
+def test_with_the_orientation_barrier_the_crushed_layer_converges_fold_free():
+    """The same case with the orientation barrier: the stiff start carries the droplet until that
+    flow is stationary, and the relaxation converges to a fold-free state (measured: 182 Newton
+    iterations, 149 stiff steps, min_orientation 0.021) in which the droplet has squeezed the layer
+    on the axis from 0.3 µm to 7 nm (indentation 0.293 µm) at p = 18.82 kPa ≈ K: the confined film
+    carries the rest by shear (smallest det F at the quadrature points 0.43)."""
+    spec = corner_case(orientation_barrier=True)
+    ds, model, result = run_case(spec, comm=MPI.COMM_SELF, quiet=True)
+    assert result.converged, result.status
+    assert model.initial_pressure() > model.params.K and result.stiff_start_steps > 0
+    assert float(ds.indentation) < spec.geometry.H  # a film stays between the droplet and the wafer
+    assert float(ds.min_orientation) > 0  # not even folded between the quadrature points
+    assert abs(float(ds.volume_error)) <= 1e-12
+    barrier = float(ds.energy_barrier)
+    assert 0 <= barrier < 1e-4 * abs(float(ds.energy_physical))
+    assert float(ds.energy_physical) == pytest.approx(float(ds.energy) - float(ds.energy_mesh) - barrier, abs=1e-9)
+
+
+def test_with_the_orientation_barrier_the_squeezed_layer_converges_fold_free():
+    """R/ℓ = 1e-2, H = 0.3 R (coarse, hybrid): p < K throughout, but the layer under the droplet
+    is squeezed into a film. Measured without the barrier: `max_steps` (400) with a cell folded
+    between its quadrature points (min_orientation −12.6); with it: converged, 107 Newton
+    iterations, min_orientation 0.049, energy_barrier 0.0078 fJ."""
+    t = materials.case_tensions("SG186", 0.0)
+    volume = cap_volume(1.0, math.tan(math.radians(t.young_angle) / 2))
+    case = dict(G=1e-2 * t.gamma_al, H=0.3, resolution="coarse", max_steps=400)
+    without_ds, _, without = run_case(CaseSpec.create("SG186", volume, 1.0, **case), comm=MPI.COMM_SELF, quiet=True)
+    assert not (without.converged and float(without_ds.min_orientation) > 0)
+    ds, _, result = run_case(CaseSpec.create("SG186", volume, 1.0, **case, orientation_barrier=True),
+                             comm=MPI.COMM_SELF, quiet=True)
+    assert result.converged, result.status
+    assert float(ds.min_orientation) > 0
+    assert abs(float(ds.volume_error)) <= 1e-12
+    assert 0 <= float(ds.energy_barrier) < 0.1  # fJ, against a stationary energy of 447 fJ

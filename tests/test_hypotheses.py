@@ -98,10 +98,9 @@ def test_new_energy_terms_match_finite_differences(profile):
     md = create_mesh(MPI.COMM_WORLD, spec.geometry, spec.resolution, refinement=soft)
     model = DropletModel(md, spec.geometry, Parameters.create(spec.G, spec.tensions, softening=soft, surface=surface))
     relaxation = Relaxation(model, Settings(quiet=True))
-    # a random state, 3 % of the smallest element (the skin mesh's are 3 nm; a tenth brings cells below the
-    # orientation barrier's threshold, whose curvature these differences resolve only to 3e-6; its derivatives are
-    # tested in tests/test_solver.py), and perturbations ε d of relative size ε
-    amplitude = min(1e-3, 0.03 * smallest_cell_size(md.mesh))
+    # a random state, a tenth of the smallest element (the skin mesh's are 3 nm) without folding, and
+    # perturbations ε d of relative size ε
+    amplitude = min(2e-3, 0.1 * smallest_cell_size(md.mesh))
     fd = central_differences(model, relaxation, state=amplitude, direction=amplitude, eps=1e-5, seed=2, pressure=30.0)
     assert fd.matrix_error <= 1e-6
     assert fd.energy_difference == pytest.approx(fd.energy_derivative, rel=1e-6)

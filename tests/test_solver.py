@@ -53,7 +53,7 @@ def test_energy_descends_and_volume_is_conserved(soft_reference):
     assert abs(float(ds.volume_error)) <= 10 * VOLUME_TOLERANCE
     # no substrate cell folded, not even between its quadrature points (measured: 0.97)
     assert 0 < float(ds.min_orientation) == result.min_orientation
-    # so the orientation barrier (softdrop.solver.model) is not active: not a term of the state
+    # the orientation barrier (softdrop.solver.model) is off by default: not a term of the state
     assert float(ds.energy_barrier) == 0.0
     assert float(ds.energy_physical) == float(ds.energy) - float(ds.energy_mesh)
 
@@ -133,9 +133,8 @@ def test_newton_matrix_and_gradients_match_finite_differences(energy):
     md = create_mesh(MPI.COMM_WORLD, spec.geometry, spec.resolution)
     model = DropletModel(md, spec.geometry, Parameters.create(spec.G, spec.tensions, energy=energy))
     relaxation = Relaxation(model, Settings(quiet=True))
-    # p = 30 kPa, of the order of the reference droplet's Laplace pressure. (A state of 2e-3 µm folds
-    # cells of this mesh between their quadrature points, where the orientation barrier is infinite.)
-    fd = central_differences(model, relaxation, state=1e-3, direction=1.0, eps=1e-6, seed=1, pressure=30.0)
+    # p = 30 kPa, of the order of the reference droplet's Laplace pressure
+    fd = central_differences(model, relaxation, state=2e-3, direction=1.0, eps=1e-6, seed=1, pressure=30.0)
     assert fd.matrix_error <= 1e-6
     assert fd.energy_difference == pytest.approx(fd.energy_derivative, rel=1e-6)
     assert fd.volume_difference == pytest.approx(fd.volume_derivative, rel=1e-6)
@@ -151,7 +150,7 @@ def test_orientation_barrier_derivatives_match_finite_differences():
     spec = CaseSpec.create("SG186", 0.85, 1.0, resolution="coarse")
     md = create_mesh(MPI.COMM_WORLD, spec.geometry, spec.resolution)
     model = DropletModel(md, spec.geometry, Parameters.create(spec.G, spec.tensions))
-    relaxation = Relaxation(model, Settings(quiet=True))
+    relaxation = Relaxation(model, Settings(quiet=True, orientation_barrier=True))
     H = spec.geometry.H
 
     def squeezed(points):

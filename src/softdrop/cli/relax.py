@@ -20,6 +20,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--linear-solver", choices=registry.LINEAR_SOLVERS, default=registry.LINEAR_SOLVERS[0])
     parser.add_argument("--scheme", choices=registry.SCHEMES, default=registry.SCHEMES[0],
                         help="one Newton iteration per Kelvin–Voigt step (default) or full minimisation of each step")
+    parser.add_argument("--orientation-barrier", action="store_true", help="a barrier against substrate cells "
+                        "folding between their quadrature points (docs/numerics.md, \"The orientation barrier\"): "
+                        "the soft thin-layer corner converges with it")
     parser.add_argument("--quiet", action="store_true", help="no progress output")
     parser.add_argument("--out", required=True, metavar="FILE.nc", help="netCDF output")
     parser.add_argument("--save-state", action="store_true", help="also store the final displacement in the "
@@ -45,7 +48,8 @@ def run(args: argparse.Namespace) -> int:
         if args.max_steps < 1:
             raise ValueError(f"max_steps must be at least 1, got {args.max_steps}")
         spec = options.case_spec(args, energy=args.energy, max_steps=args.max_steps, max_wall=args.max_wall,
-                                 linear_solver=args.linear_solver, scheme=args.scheme)
+                                 linear_solver=args.linear_solver, scheme=args.scheme,
+                                 orientation_barrier=args.orientation_barrier)
     except ValueError as err:
         print(f"softdrop relax: error: {err}", file=sys.stderr)
         return 2

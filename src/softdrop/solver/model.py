@@ -51,16 +51,20 @@ to in the continuum; its normal force is a surface-tension perturbation k(1 − 
 bounded whatever the overall compression of Γ_al. On a mesh it acts like a mesh dependence and
 is reported as ``energy_mesh`` (its size against the mesh error: docs/numerics.md).
 
-A second numerical term keeps the substrate's P2 cells from folding *between* the quadrature
+A second numerical term, off by default (``softdrop relax --orientation-barrier``,
+``Settings.orientation_barrier``), keeps the substrate's P2 cells from folding *between* the quadrature
 points, where the three-point rule does not see det F (docs/numerics.md, "Folds between the
 quadrature points"): a logarithmic barrier on the in-plane Jacobian j and the hoop stretch h of
 each substrate cell at its vertices, edge midpoints and centroid,
 
-    E_barrier = μ_b 2π r_x Σ_cells |T| Σ_p (1/7) β(q_p),   β(q) = −ln(q/ε) + q/ε − 1 for q < ε, else 0,
+    E_barrier = μ_b 2π r_x Σ_cells |T| Σ_p (1/7) β(q_p),   β(q) = −ln(q/ε) + q/ε − 1 for q < ε, else 0 (relaxed below q = 0.01 ε),
 
-for q = j and q = h, ε = :data:`ORIENTATION_BARRIER_THRESHOLD`, μ_b = :data:`ORIENTATION_BARRIER_MODULUS`·G.
+for q = j and q = h, ε = :data:`ORIENTATION_BARRIER_THRESHOLD`, μ_b = :data:`ORIENTATION_BARRIER_MODULUS`·G
+(μ_b = 0 when off: its forms then assemble to exact zeros).
 It is zero with its force and Hessian wherever every such point has j, h ≥ ε (every stationary
-state of the paper's regime), and infinite at a fold, which the line search then refuses. It is
+state of the paper's regime), and continued below q = 0.01 ε by its quadratic Taylor polynomial
+(:data:`ORIENTATION_BARRIER_RELAXED`): a fold costs a large but finite energy, so that a warm
+start whose transfer onto another mesh folds a cell can still relax. It is
 reported as ``energy_barrier`` and, like ``energy_mesh``, left out of ``energy_physical``.
 
 Energies are assembled *relative to the far-field state* u₀ (undeformed interfaces, substrate
@@ -121,6 +125,9 @@ FACET_QUADRATURE_DEGREE = 4
 #: lens-thick and engulfed (79, 33 and 44 without the barrier).
 ORIENTATION_BARRIER_THRESHOLD = 0.1
 ORIENTATION_BARRIER_MODULUS = 10.0
+#: Below ORIENTATION_BARRIER_RELAXED·ε the logarithm is continued by its quadratic Taylor polynomial
+#: (a relaxed barrier): a folded state has a large but finite energy.
+ORIENTATION_BARRIER_RELAXED = 0.01
 #: Reference-triangle points of the barrier, equally weighted: the vertices, the edge midpoints
 #: and the centroid (a P2 cell's j is quadratic: these see it fold where the three quadrature
 #: points do not).
@@ -373,11 +380,22 @@ class DropletModel:
         dx_barrier = ufl.Measure("dx", domain=mesh, subdomain_data=self.cell_tags, metadata={
             "quadrature_rule": "custom", "quadrature_points": barrier_points,
             "quadrature_weights": np.full(len(barrier_points), 0.5 / len(barrier_points))})
-        eps, mu_b = ORIENTATION_BARRIER_THRESHOLD, self.constant(ORIENTATION_BARRIER_MODULUS * params.G)
+        # μ_b: 0 (off, the default) or ORIENTATION_BARRIER_MODULUS·G, set by the relaxation
+        # (Settings.orientation_barrier); off, the barrier's forms assemble to exact zeros.
+        self.barrier_modulus = fem.Constant(mesh, 0.0)
+        eps, mu_b = ORIENTATION_BARRIER_THRESHOLD, self.barrier_modulus
 
         def barrier_density(q):
-            s_q = q / eps
-            return ufl.conditional(ufl.lt(s_q, 1.0), mu_b * (-ufl.ln(s_q) + s_q - 1), 0.0)
+            # β(s) = −ln s + s − 1 (s = q/ε < 1), continued below s₀ = ORIENTATION_BARRIER_RELAXED by
+            # its second-order Taylor polynomial: finite (and C²) for a folded state, so that a warm
+            # start carried onto another mesh, which can fold a cell between its quadrature points,
+            # starts with a finite energy that the flow then lowers.
+            s_q, s0 = q / eps, ORIENTATION_BARRIER_RELAXED
+            logarithmic = -ufl.ln(ufl.max_value(s_q, s0)) + s_q - 1
+            d = s_q - s0
+            quadratic = (-math.log(s0) + s0 - 1) + (1 - 1 / s0) * d + d**2 / (2 * s0**2)
+            inner = ufl.conditional(ufl.lt(s_q, s0), quadratic, logarithmic)
+            return ufl.conditional(ufl.lt(s_q, 1.0), mu_b * inner, 0.0)
 
         r_axis = 1e-9 * geometry.rx
         hoop = ufl.conditional(ufl.gt(r, r_axis), 1 + u[0] / ufl.max_value(r, r_axis), 1 + u[0].dx(0))

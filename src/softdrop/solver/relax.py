@@ -64,7 +64,7 @@ from softdrop.solver import jit
 from softdrop.solver.linalg import LINEAR_SOLVERS, direct_solver
 from softdrop.solver.liquid_mesh import LiquidMesh
 from softdrop.solver.mesh import LIQUID, SUBSTRATE
-from softdrop.solver.model import CELL_QUADRATURE_DEGREE, DropletModel
+from softdrop.solver.model import CELL_QUADRATURE_DEGREE, ORIENTATION_BARRIER_MODULUS, DropletModel
 
 #: Relative tolerance |V/V⁰ − 1| to which every accepted state satisfies the volume constraint:
 #: a few tens of ulps, far below any physical effect and above the assembly's round-off. The
@@ -115,6 +115,10 @@ class Settings:
     #: the stiff start (STIFF_START_PRESSURE) for a flow from the far-field state, whose
     #: initial pressure is the cap's; off for a warm start (softdrop.solver.case.run_case).
     stiff_start: bool = True
+    #: the orientation barrier of softdrop.solver.model (``softdrop relax --orientation-barrier``):
+    #: off by default; on, the soft thin-layer corner converges (docs/numerics.md, "The orientation
+    #: barrier")
+    orientation_barrier: bool = False
 
     def __post_init__(self):
         if self.scheme not in SCHEMES:
@@ -170,6 +174,7 @@ class Relaxation:
             raise ValueError(f"linear_solver must be one of {sorted(LINEAR_SOLVERS)}")
         tens = model.params.tensions
         self.energy_scale = tens.gamma_al * model.geometry.rx**2
+        model.barrier_modulus.value = ORIENTATION_BARRIER_MODULUS * model.params.G if self.settings.orientation_barrier else 0.0
         self.pressure = model.initial_pressure()
         self.A = fem_petsc.create_matrix(model.jacobian)
         self.M = fem_petsc.assemble_matrix(model.metric, bcs=model.bcs, diag=0.0)

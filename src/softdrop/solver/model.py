@@ -60,12 +60,12 @@ each substrate cell at its vertices, edge midpoints and centroid,
     E_barrier = μ_b 2π r_x Σ_cells |T| Σ_p (1/7) β(q_p),   β(q) = −ln(q/ε) + q/ε − 1 for q < ε, else 0 (relaxed below q = 0.01 ε),
 
 for q = j and q = h, ε = :data:`ORIENTATION_BARRIER_THRESHOLD`, μ_b = :data:`ORIENTATION_BARRIER_MODULUS`·G
-(μ_b = 0 when off: its forms then assemble to exact zeros).
-It is zero with its force and Hessian wherever every such point has j, h ≥ ε (every stationary
-state of the paper's regime), and continued below q = 0.01 ε by its quadratic Taylor polynomial
-(:data:`ORIENTATION_BARRIER_RELAXED`): a fold costs a large but finite energy, so that a warm
-start whose transfer onto another mesh folds a cell can still relax. It is
-reported as ``energy_barrier`` and, like ``energy_mesh``, left out of ``energy_physical``.
+(μ_b = 0 when off: its forms are then not assembled).
+It is zero with its force and Hessian wherever every such point has j, h ≥ ε, and continued below
+q = 0.01 ε by its quadratic Taylor polynomial (:data:`ORIENTATION_BARRIER_RELAXED`): a folded state
+(a warm start carried onto another mesh can be one) has a large but finite energy; that the flow
+recovers from it is not assured, which is why the barrier is off by default (docs/numerics.md). It
+is reported as ``energy_barrier`` and, like ``energy_mesh``, left out of ``energy_physical``.
 
 Energies are assembled *relative to the far-field state* u₀ (undeformed interfaces, substrate
 uniformly compressed as by the literal energy alone): each surface integrand is
@@ -119,10 +119,10 @@ FACET_QUADRATURE_DEGREE = 4
 #: stretch of a substrate cell falls below ORIENTATION_BARRIER_THRESHOLD at one of its
 #: ORIENTATION_BARRIER_POINTS; its modulus is ORIENTATION_BARRIER_MODULUS·G. Measured
 #: (docs/numerics.md, "The orientation barrier"): the twelve points of benchmarks/regimes.py keep
-#: every printed observable, eight of them every Newton count; lens13 takes 109 instead of 194 and
-#: ends fold-free; the soft thin-layer corner converges wherever p < K. Thresholds 0.001–0.1 and
-#: moduli 1–10 G give 73–84, 49–54 and 55 Newton iterations on the liquid-like points lens,
-#: lens-thick and engulfed (79, 33 and 44 without the barrier).
+#: every printed observable, eight of them every Newton count; lens13 takes 119 instead of 194 and
+#: ends fold-free, lens, lens-thick and engulfed take 95, 53 and 55 (79, 33 and 44 without); the soft
+#: thin-layer corner converges wherever p < K. With the unrelaxed logarithm, thresholds 0.001–0.1
+#: and moduli 1–10 G gave 73–84, 49–54 and 55 on those three.
 ORIENTATION_BARRIER_THRESHOLD = 0.1
 ORIENTATION_BARRIER_MODULUS = 10.0
 #: Below ORIENTATION_BARRIER_RELAXED·ε the logarithm is continued by its quadratic Taylor polynomial
@@ -381,15 +381,13 @@ class DropletModel:
             "quadrature_rule": "custom", "quadrature_points": barrier_points,
             "quadrature_weights": np.full(len(barrier_points), 0.5 / len(barrier_points))})
         # μ_b: 0 (off, the default) or ORIENTATION_BARRIER_MODULUS·G, set by the relaxation
-        # (Settings.orientation_barrier); off, the barrier's forms assemble to exact zeros.
+        # (Settings.orientation_barrier); off, the barrier is not assembled (barrier_active).
         self.barrier_modulus = fem.Constant(mesh, 0.0)
         eps, mu_b = ORIENTATION_BARRIER_THRESHOLD, self.barrier_modulus
 
         def barrier_density(q):
             # β(s) = −ln s + s − 1 (s = q/ε < 1), continued below s₀ = ORIENTATION_BARRIER_RELAXED by
-            # its second-order Taylor polynomial: finite (and C²) for a folded state, so that a warm
-            # start carried onto another mesh, which can fold a cell between its quadrature points,
-            # starts with a finite energy that the flow then lowers.
+            # its second-order Taylor polynomial: finite (and C²) for a folded state.
             s_q, s0 = q / eps, ORIENTATION_BARRIER_RELAXED
             logarithmic = -ufl.ln(ufl.max_value(s_q, s0)) + s_q - 1
             d = s_q - s0
@@ -500,7 +498,7 @@ class DropletModel:
         and the liquid's mesh-quality terms."""
         parts = {k: self._assemble(f) for k, f in self.energy_forms.items()}
         parts["mesh"] = self.mesh_energy()[0]
-        parts["barrier"] = self._assemble(self.barrier_energy)
+        parts["barrier"] = self.barrier_value()
         for key, density in self.far_field_density.items():
             parts[key] += density * self.modulus_volume
         for key, area in self.reference_areas.items():
@@ -521,6 +519,15 @@ class DropletModel:
         """Φ_τ(u) − F(u₀) (fJ)."""
         return self._assemble(self.incremental) + self.numerical_energy()
 
+    @property
+    def barrier_active(self) -> bool:
+        """Whether the orientation barrier is on (its modulus non-zero; Settings.orientation_barrier)."""
+        return float(self.barrier_modulus.value) != 0.0
+
+    def barrier_value(self) -> float:
+        """E_barrier (fJ; 0 when off)."""
+        return self._assemble(self.barrier_energy) if self.barrier_active else 0.0
+
     def numerical_energy(self) -> float:
         """E_mesh + E_barrier (fJ): the numerical terms of the energy (module docstring)."""
-        return self.mesh_energy()[0] + self._assemble(self.barrier_energy)
+        return self.mesh_energy()[0] + self.barrier_value()

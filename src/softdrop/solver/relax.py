@@ -174,6 +174,7 @@ class Relaxation:
             raise ValueError(f"linear_solver must be one of {sorted(LINEAR_SOLVERS)}")
         tens = model.params.tensions
         self.energy_scale = tens.gamma_al * model.geometry.rx**2
+        # the orientation barrier's modulus (softdrop.solver.model; 0: off, nothing assembled)
         model.barrier_modulus.value = ORIENTATION_BARRIER_MODULUS * model.params.G if self.settings.orientation_barrier else 0.0
         self.pressure = model.initial_pressure()
         self.A = fem_petsc.create_matrix(model.jacobian)
@@ -241,7 +242,8 @@ class Relaxation:
         for coefficient, vec, form in zip(dE, self.U, model.mesh_gradients):
             b.axpy(coefficient, self._assemble_vector(vec, form))
         b.axpy(-self.pressure, self._assemble_vector(self.g_volume, model.volume_gradient))
-        b.axpy(1.0, self._assemble_vector(self.g_barrier, model.barrier_gradient))
+        if model.barrier_active:
+            b.axpy(1.0, self._assemble_vector(self.g_barrier, model.barrier_gradient))
         return b
 
     def assemble_hessian(self, shift: float = 0.0) -> PETSc.Mat:
@@ -257,7 +259,8 @@ class Relaxation:
         self.A.assemble()
         terms = [(self.H_volume, model.volume_hessian, -self.pressure)]
         terms += list(zip(self.H_mesh, model.mesh_hessians, dE))
-        terms.append((self.H_barrier, model.barrier_hessian, 1.0))
+        if model.barrier_active:
+            terms.append((self.H_barrier, model.barrier_hessian, 1.0))
         for matrix, form, coefficient in terms:
             matrix.zeroEntries()
             fem_petsc.assemble_matrix(matrix, form, bcs=model.bcs, diag=0.0)

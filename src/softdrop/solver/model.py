@@ -64,7 +64,7 @@ for q = j and q = h, ε = :data:`ORIENTATION_BARRIER_THRESHOLD`, μ_b = :data:`O
 It is zero with its force and Hessian wherever every such point has j, h ≥ ε, and continued below
 q = 0.01 ε by its quadratic Taylor polynomial (:data:`ORIENTATION_BARRIER_RELAXED`): a folded state
 (a warm start carried onto another mesh can be one) has a large but finite energy; that the flow
-recovers from it is not assured, which is why the barrier is off by default (docs/numerics.md). It
+recovers from it is not assured, one reason why the barrier is off by default (docs/numerics.md). It
 is reported as ``energy_barrier`` and, like ``energy_mesh``, left out of ``energy_physical``.
 
 Energies are assembled *relative to the far-field state* u₀ (undeformed interfaces, substrate

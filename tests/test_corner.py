@@ -100,4 +100,6 @@ def test_with_the_orientation_barrier_the_squeezed_layer_converges_fold_free():
     assert float(ds.min_orientation) > 0
     assert abs(float(ds.volume_error)) <= 1e-12
     assert 0 <= float(ds.energy_barrier) < 0.1  # fJ, against a stationary energy of 447 fJ
+    # the energy with the barrier never increases along the accepted states (the acceptance rule's round-off)
+    assert (ds.history_energy.diff("step") <= 2e-11).all()
     assert ds.attrs["orientation_barrier"] == 1 and without_ds.attrs["orientation_barrier"] == 0  # provenance

@@ -121,8 +121,8 @@ FACET_QUADRATURE_DEGREE = 4
 #: (docs/numerics.md, "The orientation barrier"): the twelve points of benchmarks/regimes.py keep
 #: every printed observable, eight of them every Newton count; lens13 takes 119 instead of 194 and
 #: ends fold-free, lens, lens-thick and engulfed take 95, 53 and 55 (79, 33 and 44 without); the soft
-#: thin-layer corner converges wherever p < K. With the unrelaxed logarithm, thresholds 0.001–0.1
-#: and moduli 1–10 G gave 73–84, 49–54 and 55 on those three.
+#: thin-layer corner converges wherever p < K. With the unrelaxed logarithm, thresholds 0.05–0.1 and
+#: moduli 1–10 G gave lens 73–84, and thresholds 0.001–0.1 lens-thick 49–54 and engulfed 55.
 ORIENTATION_BARRIER_THRESHOLD = 0.1
 ORIENTATION_BARRIER_MODULUS = 10.0
 #: Below ORIENTATION_BARRIER_RELAXED·ε the logarithm is continued by its quadratic Taylor polynomial

@@ -185,8 +185,9 @@ class Relaxation:
         # The mesh functional's integrals S_i: Hessians, gradients ∇S_i = the columns of U, and
         # A⁻¹U; the Hessian's dense part is U C Uᵀ with C = ∂²E_mesh/∂S_i∂S_j.
         self.H_mesh = [fem_petsc.create_matrix(f) for f in model.mesh_hessians]
-        self.H_barrier = fem_petsc.create_matrix(model.barrier_hessian)
-        self.g_barrier = fem_petsc.create_vector(model.V)
+        if model.barrier_active:  # the orientation barrier's Hessian and gradient, only when on
+            self.H_barrier = fem_petsc.create_matrix(model.barrier_hessian)
+            self.g_barrier = fem_petsc.create_vector(model.V)
         self.U = [fem_petsc.create_vector(model.V) for _ in model.mesh_gradients]
         self.Z = [fem_petsc.create_vector(model.V) for _ in model.mesh_gradients]
         self.dense = np.zeros((len(self.U), len(self.U)))  # C

@@ -84,6 +84,30 @@ studies:
         L: 3.09
         rx: {relative: [0.4, 0.47, 0.54, 0.61, 0.68, 0.75, 0.82]}
     figures: [regime, energy_rx]
+  regime_corner:
+    title: "The soft thin-layer corner: SG186 hybrid and Neumann ϑs = 40° droplets, R/ℓ = 3.2e-3 … 1 on H/R = 0.05 and 0.3, with the orientation barrier"
+    description: >
+      The droplets of study regime on thin layers, H = 0.05 and 0.3 µm, down the continuation in G
+      from R/ℓ = 1 to R/ℓ = 3.2e-3 (G = 18.8 … 0.0594508 kPa), each case optimised over r_x. From the
+      far field this corner creeps to max_steps or folds; with the orientation barrier and the
+      continuation every relaxation starts from the converged one at the nearest larger G
+      (docs/regime-map.md, "The soft thin-layer corner"). Below R/ℓ ≈ 1.3e-3 the liquid pressure
+      exceeds the substrate's bulk modulus K = 1000 G on these layers, and the layer is crushed.
+    substrate: [SG186]
+    volume: [0.85738]
+    theta_s: [0.0, 40.0]
+    continuation: G
+    extra_args: "--orientation-barrier"
+    blocks:
+      # r_x* = 0.50–0.53 R on H/R = 0.3 at R/ℓ = 0.1 (study regime); the thin layer keeps the droplet
+      # nearly rigid, r_x* ≥ 0.82 R there
+      - H: [0.3]
+        G: [18.8, 5.94508, 1.88, 1.0572, 0.594508, 0.334317, 0.188, 0.10572, 0.0594508]
+        rx: {relative: [0.4, 0.46, 0.52, 0.58, 0.64, 0.7]}
+      - H: [0.05]
+        G: [18.8, 5.94508, 1.88, 1.0572, 0.594508, 0.334317, 0.188, 0.10572, 0.0594508]
+        rx: {relative: [0.7, 0.76, 0.82, 0.88, 0.94, 1.0]}
+    figures: [regime, energy_rx]
   regime_small:
     title: "Regime map, small and coarse: Neumann ϑs = 40°, R/ℓ = 1e-3 and 10, H/R = 5 and 1"
     description: >

@@ -130,6 +130,30 @@ def test_warm_start_falls_back_and_refuses_clearly(neighbour, tmp_path):
     assert replaced.n_newton == run_case(capped, quiet=True)[2].n_newton
 
 
+def test_with_the_orientation_barrier_a_folded_fallback_start_flows_without_it(neighbour):
+    """The fallback's state, carried from r_x = 0.5 to 0.53 µm, folds cells near its old ridge
+    (measured: smallest barrier factor −1.71). With the orientation barrier on, such a start
+    flows without the barrier until every barrier point is at q ≥ ε, where switching it on adds no
+    energy (Relaxation.barrier_deferred_at_start). Before, the barrier's quadratic continuation
+    took that start to a pressure of 9.75e4 kPa and failed. Measured: converged in 34 Newton
+    iterations, the barrier deferred to the end (the stationary state has a point at q = 0.0997),
+    3.5e-5 fJ from the far-field start's state with the barrier (86)."""
+    from softdrop.solver.case import CaseSpec, run_case
+    from softdrop.solver.warmstart import relax_with_fallback
+
+    spec = CaseSpec.create(**{**CASE, "G": G_STIFF, "rx": 0.53}, orientation_barrier=True)
+    cold_ds, _, cold = run_case(spec, quiet=True)
+    assert cold.converged and cold.barrier_deferred_steps == 0, cold.status  # the far-field start is not folded
+    capped = CaseSpec.create(**{**CASE, "G": G_STIFF, "rx": 0.53, "max_steps": 3}, orientation_barrier=True)
+    ds, _, result = relax_with_fallback(spec, neighbour, lambda: run_case(capped, quiet=True), quiet=True)
+    assert result.converged, result.status
+    assert result.barrier_deferred_steps > 0
+    assert float(ds.min_orientation) > 0  # the flow unfolded the transferred start
+    assert float(ds.energy_physical) == pytest.approx(float(cold_ds.energy_physical), abs=2e-3)
+    assert abs(float(ds.volume_error)) < 1e-12
+    assert (ds.history_energy.diff("step") <= 2e-11).all()  # one functional along the flow: no jump
+
+
 def test_an_optimum_that_does_not_converge_falls_back_on_the_grid_point_below(neighbour, tmp_path):
     """``softdrop relax --fallback-start``: a relaxation at r_x* whose first attempt does not converge
     relaxes again from the grid relaxation at the largest r_x below it (the old ridge then lies under

@@ -1,12 +1,13 @@
 """The soft thin-layer corner of the regime map (R/ℓ ≤ 1e-2, H/R ≤ 0.3): what the solver says
 there. At R/ℓ = 1e-3 on a layer H = 0.3 R the droplet's Laplace pressure exceeds the substrate's
-K = 1000 G, which K/2 (J − 1)² cannot carry (its largest restoring pressure is K, at J = 0), and
-the confined layer cannot flow away: the model has no stationary state with det F > 0. The
-relaxation must say so honestly — not converged, the cause named, the volume still exact — and
-the pressure cause must go away when K is raised (docs/numerics.md, "The soft thin-layer corner").
-With the orientation barrier (``--orientation-barrier``, softdrop.solver.model), which refuses the
-folds between the quadrature points that the squeezed film's cells make on these meshes, the corner
-converges (docs/numerics.md, "The orientation barrier")."""
+K = 1000 G, which K/2 (J − 1)² cannot carry (its largest restoring pressure is K, at J = 0): the
+confined layer must carry the rest by shear. Without the orientation barrier the relaxation does
+not converge there and must say so honestly — not converged, the cause named, the volume still
+exact — and the pressure cause must go away when K is raised (docs/numerics.md, "The soft
+thin-layer corner"). With the orientation barrier (``--orientation-barrier``,
+softdrop.solver.model), which refuses the folds between the quadrature points that the squeezed
+film's cells make on these meshes, the corner converges to fold-free states (docs/numerics.md,
+"The orientation barrier")."""
 
 from __future__ import annotations
 
@@ -87,13 +88,15 @@ def test_with_the_orientation_barrier_the_crushed_layer_converges_fold_free():
 def test_with_the_orientation_barrier_the_squeezed_layer_converges_fold_free():
     """R/ℓ = 1e-2, H = 0.3 R (coarse, hybrid): p < K throughout, but the layer under the droplet
     is squeezed into a film. Measured without the barrier: `max_steps` (400) with a cell folded
-    between its quadrature points (min_orientation −12.6); with it: converged, 107 Newton
+    between its quadrature points (min_orientation −15.3, and the status names the option); with it: converged, 107 Newton
     iterations, min_orientation 0.049, energy_barrier 0.0078 fJ."""
     t = materials.case_tensions("SG186", 0.0)
     volume = cap_volume(1.0, math.tan(math.radians(t.young_angle) / 2))
     case = dict(G=1e-2 * t.gamma_al, H=0.3, resolution="coarse", max_steps=400)
     without_ds, _, without = run_case(CaseSpec.create("SG186", volume, 1.0, **case), comm=MPI.COMM_SELF, quiet=True)
     assert not (without.converged and float(without_ds.min_orientation) > 0)
+    if not without.converged and float(without_ds.min_orientation) <= 0:  # the status names the option
+        assert "folded between its quadrature points" in without.status and "--orientation-barrier" in without.status
     ds, _, result = run_case(CaseSpec.create("SG186", volume, 1.0, **case, orientation_barrier=True),
                              comm=MPI.COMM_SELF, quiet=True)
     assert result.converged, result.status

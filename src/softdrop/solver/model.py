@@ -397,6 +397,7 @@ class DropletModel:
 
         r_axis = 1e-9 * geometry.rx
         hoop = ufl.conditional(ufl.gt(r, r_axis), 1 + u[0] / ufl.max_value(r, r_axis), 1 + u[0].dx(0))
+        self.barrier_orientation = ufl.min_value(self.plane_jacobian, hoop)  # the smaller q (Relaxation.barrier_orientation)
         barrier_ufl = (barrier_density(self.plane_jacobian) + barrier_density(hoop)) * (2 * np.pi * geometry.rx) \
             * dx_barrier(SUBSTRATE)  # kPa·µm³ = fJ
         self.barrier_energy = jit.form(barrier_ufl)

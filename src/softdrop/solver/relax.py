@@ -64,7 +64,14 @@ from softdrop.solver import jit
 from softdrop.solver.linalg import LINEAR_SOLVERS, direct_solver
 from softdrop.solver.liquid_mesh import LiquidMesh
 from softdrop.solver.mesh import LIQUID, SUBSTRATE
-from softdrop.solver.model import CELL_QUADRATURE_DEGREE, ORIENTATION_BARRIER_MODULUS, DropletModel
+from softdrop.solver.model import (
+    CELL_QUADRATURE_DEGREE,
+    ORIENTATION_BARRIER_MODULUS,
+    ORIENTATION_BARRIER_POINTS,
+    ORIENTATION_BARRIER_RELAXED,
+    ORIENTATION_BARRIER_THRESHOLD,
+    DropletModel,
+)
 
 #: Relative tolerance |V/V⁰ − 1| to which every accepted state satisfies the volume constraint:
 #: a few tens of ulps, far below any physical effect and above the assembly's round-off. The
@@ -153,6 +160,7 @@ class RelaxationResult:
     min_orientation: float = math.nan  # Relaxation.min_orientation(SUBSTRATE, between=True) at the end
     liquid_untangled: bool = False  # the liquid interior folded and was replaced (liquid_mesh)
     stiff_start_steps: int = 0  # accepted steps with the stiff start's ΔK > 0 (STIFF_START_PRESSURE)
+    barrier_deferred_steps: int = 0  # accepted steps without the barrier after a folded start (barrier_deferred_at_start)
 
     @property
     def accepted(self) -> list[StepRecord]:
@@ -210,6 +218,9 @@ class Relaxation:
             True: (jit.expression(orientation, np.vstack([quadrature, ORIENTATION_POINTS[-1:]])),
                    jit.expression(model.plane_jacobian, ORIENTATION_POINTS[:-1])),
         }
+        # the smaller of the barrier's two factors at its points (barrier_orientation), only when it is on
+        self._barrier_orientation = jit.expression(model.barrier_orientation, ORIENTATION_BARRIER_POINTS) \
+            if model.barrier_active else None
         owned = _num_owned_cells(model.mesh)
         self._phase_cells = {phase: cells[cells < owned].astype(np.int32)
                              for phase in (SUBSTRATE, LIQUID) for cells in [model.cell_tags.find(phase)]}
@@ -476,6 +487,31 @@ class Relaxation:
             if cells.size else math.inf
         return self.model.mesh.comm.allreduce(local, op=MPI.MIN)
 
+    def barrier_orientation(self) -> float:
+        """Smallest of the orientation barrier's two factors (in-plane Jacobian, hoop stretch) at its
+        points (ORIENTATION_BARRIER_POINTS) over the substrate's cells; only with the barrier on."""
+        from mpi4py import MPI
+
+        cells = self._phase_cells[SUBSTRATE]
+        local = float(self._barrier_orientation.eval(self.model.mesh, cells).min()) if cells.size else math.inf
+        return self.model.mesh.comm.allreduce(local, op=MPI.MIN)
+
+    def barrier_deferred_at_start(self) -> bool:
+        """With the orientation barrier on: whether the start has a barrier point folded, or within
+        the barrier's quadratic continuation (q < ORIENTATION_BARRIER_RELAXED·ε). A state carried
+        onto another mesh or r_x (softdrop.solver.warmstart) can fold cells near its old ridge, and
+        from there the barrier's energy would dominate the flow (measured: a fallback start at
+        barrier 4.2e4 fJ, docs/numerics.md, "The orientation barrier"). Such a start flows without
+        the barrier until every barrier point is at q ≥ ε, where the barrier and its force vanish,
+        so that switching it on changes neither the energy nor the flow's descent (:meth:`run`)."""
+        floor = ORIENTATION_BARRIER_RELAXED * ORIENTATION_BARRIER_THRESHOLD
+        q_start = self.barrier_orientation()
+        if q_start >= floor:
+            return False
+        self._log(f"start folded at the orientation barrier's points (smallest factor {q_start:.3g}): the barrier "
+                  f"is off until every point is at q >= {ORIENTATION_BARRIER_THRESHOLD:g}")
+        return True
+
     def untangle_liquid(self) -> None:
         """Replace a folded liquid interior by the harmonic one (:mod:`softdrop.solver.liquid_mesh`);
         the energy, the volume and the boundary do not change. Records the smallest liquid det F
@@ -501,6 +537,11 @@ class Relaxation:
         have_previous = False
         tau, tau_last = s.tau_initial, None
         tau_ceiling = math.inf
+        barrier_modulus = float(model.barrier_modulus.value)
+        deferred = model.barrier_active and self.barrier_deferred_at_start()
+        if deferred:
+            model.barrier_modulus.value = 0.0
+            res.barrier_deferred_steps = 0
         energy = model.relative_energy()
         E_ref = model.reference_energy()
         res.history.append(StepRecord(0, 0.0, energy + E_ref, 0.0, 0, True, "initial"))
@@ -579,6 +620,13 @@ class Relaxation:
             previous = current
             have_previous = True
             tau_last = tau
+            if deferred:
+                res.barrier_deferred_steps += 1
+                if self.barrier_orientation() >= ORIENTATION_BARRIER_THRESHOLD:
+                    deferred, quiet_steps = False, 0
+                    model.barrier_modulus.value = barrier_modulus
+                    self._log(f"orientation barrier on after {res.barrier_deferred_steps} steps (every point at q >= "
+                              f"{ORIENTATION_BARRIER_THRESHOLD:g}: it adds no energy)")
             if stiff:
                 res.stiff_start_steps += 1
                 if self.pressure < K or quiet_steps >= 2:
@@ -619,13 +667,19 @@ class Relaxation:
         is K, at J = 0), and a substrate that cannot flow away from under the droplet (a thin
         layer on the soft side of the map) must carry the rest by shear of a squeezed film
         (measurements: docs/numerics.md, "The soft thin-layer corner" and "The orientation
-        barrier")."""
+        barrier"). Without the orientation barrier, a substrate cell folded between its
+        quadrature points (the cause found in the soft thin-layer corner) is named with the
+        option that refuses such folds."""
         K = self.model.params.K
+        causes = ""
         if self.pressure > K:
-            return (f"; the liquid pressure {self.pressure:.3g} kPa exceeds the substrate's bulk modulus K = {K:.3g} kPa, "
-                    "which K/2 (J - 1)^2 alone cannot carry: a confined layer must carry the rest by shear "
-                    "(a larger --K removes this cause)")
-        return ""
+            causes += (f"; the liquid pressure {self.pressure:.3g} kPa exceeds the substrate's bulk modulus K = {K:.3g} kPa, "
+                       "which K/2 (J - 1)^2 alone cannot carry: a confined layer must carry the rest by shear "
+                       "(a larger --K removes this cause)")
+        if not self.settings.orientation_barrier and (folded := self.min_orientation(SUBSTRATE, between=True)) <= 0:
+            causes += (f"; a substrate cell is folded between its quadrature points (min_orientation {folded:.3g}): "
+                       "--orientation-barrier refuses such folds")
+        return causes
 
     def _log(self, message: str):
         if not self.settings.quiet and self.model.mesh.comm.rank == 0:

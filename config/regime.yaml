@@ -3,6 +3,7 @@
 #   snakemake --profile workflow/profiles/slurm   --configfile config/regime.yaml                       # on a cluster
 #   snakemake --profile workflow/profiles/default --configfile config/regime.yaml --config "run=[regime_small]"  # coarse, minutes
 #   snakemake --profile workflow/profiles/default --configfile config/regime.yaml --config "run=[regime_coarse]" # docs/regime-map.md
+#   snakemake --profile workflow/profiles/default --configfile config/regime.yaml --config "run=[regime_corner]" # the thin-layer corner, 60 min
 # This file replaces config/config.yaml (it is not merged into it). Keys: config/README.md.
 #
 # R/ℓ is swept through G at a fixed droplet: V = 0.85738 µm³ is the rigid cap of base radius
@@ -62,7 +63,7 @@ studies:
         G: [594.508, 1057.2, 1880.0, 3343.17, 5945.08, 10572.0, 18800.0]
         rx: {relative: [0.92, 0.95, 0.98, 1.01, 1.04, 1.07]}
       # H/R panel at R/ℓ = 0.1, 0.32 and 1 (H/R = 5 is in the blocks above); the soft thin-layer corner
-      # R/ℓ ≤ 1e-2, H/R ≤ 0.3 does not converge (docs/numerics.md) and is left out. The optimum
+      # R/ℓ ≤ 1e-2, H/R ≤ 0.3 needs the orientation barrier and is study regime_corner below. The optimum
       # r_x* at R/ℓ = 0.1 is 0.50–0.53 R on H/R = 0.3, 0.58–0.62 R on 1 and 0.70–0.73 R on 20, but
       # 0.82 R and more on the thin H/R = 0.05, where the layer keeps the droplet nearly rigid: the
       # thin layer gets the R/ℓ = 1 grid at both R/ℓ. Every r_x of R/ℓ = 0.1 is also relaxed at
@@ -89,24 +90,26 @@ studies:
     description: >
       The droplets of study regime on thin layers, H = 0.05 and 0.3 µm, down the continuation in G
       from R/ℓ = 1 to R/ℓ = 3.2e-3 (G = 18.8 … 0.0594508 kPa), each case optimised over r_x. From the
-      far field this corner creeps to max_steps or folds; with the orientation barrier and the
-      continuation every relaxation starts from the converged one at the nearest larger G
-      (docs/regime-map.md, "The soft thin-layer corner"). Below R/ℓ ≈ 1.3e-3 the liquid pressure
-      exceeds the substrate's bulk modulus K = 1000 G on these layers, and the layer is crushed.
+      far field this corner creeps to max_steps or folds; here every relaxation has the orientation
+      barrier and starts from the converged one at the nearest larger G (docs/regime-map.md, "The
+      soft thin-layer corner": H/R = 0.3 converges everywhere, H/R = 0.05 not below R/ℓ = 0.018 on its
+      lower r_x). Below R/ℓ ≈ 1.3e-3 the liquid pressure exceeds the substrate's bulk modulus
+      K = 1000 G on these layers, and the layer is crushed.
     substrate: [SG186]
     volume: [0.85738]
     theta_s: [0.0, 40.0]
     continuation: G
     extra_args: "--orientation-barrier"
     blocks:
-      # r_x* = 0.50–0.53 R on H/R = 0.3 at R/ℓ = 0.1 (study regime); the thin layer keeps the droplet
-      # nearly rigid, r_x* ≥ 0.82 R there
+      # r_x* = 0.50–0.53 R on H/R = 0.3 at R/ℓ = 0.1 (study regime), r_x* ≥ 0.82 R on the thin
+      # H/R = 0.05; below R/ℓ = 0.03 the energy on both layers rises with r_x from 0.4 R and 0.7 R
+      # (first run of this study), hence the grids' lower points
       - H: [0.3]
         G: [18.8, 5.94508, 1.88, 1.0572, 0.594508, 0.334317, 0.188, 0.10572, 0.0594508]
-        rx: {relative: [0.4, 0.46, 0.52, 0.58, 0.64, 0.7]}
+        rx: {relative: [0.28, 0.34, 0.4, 0.46, 0.52, 0.58, 0.64, 0.7]}
       - H: [0.05]
         G: [18.8, 5.94508, 1.88, 1.0572, 0.594508, 0.334317, 0.188, 0.10572, 0.0594508]
-        rx: {relative: [0.7, 0.76, 0.82, 0.88, 0.94, 1.0]}
+        rx: {relative: [0.46, 0.52, 0.58, 0.64, 0.7, 0.76, 0.82, 0.88, 0.94, 1.0]}
     figures: [regime, energy_rx]
   regime_small:
     title: "Regime map, small and coarse: Neumann ϑs = 40°, R/ℓ = 1e-3 and 10, H/R = 5 and 1"

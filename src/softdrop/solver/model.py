@@ -63,9 +63,10 @@ for q = j and q = h, ε = :data:`ORIENTATION_BARRIER_THRESHOLD`, μ_b = :data:`O
 (μ_b = 0 when off: its forms are then not assembled).
 It is zero with its force and Hessian wherever every such point has j, h ≥ ε, and continued below
 q = 0.01 ε by its quadratic Taylor polynomial (:data:`ORIENTATION_BARRIER_RELAXED`): a folded state
-(a warm start carried onto another mesh can be one) has a large but finite energy; that the flow
-recovers from it is not assured, one reason why the barrier is off by default (docs/numerics.md). It
-is reported as ``energy_barrier`` and, like ``energy_mesh``, left out of ``energy_physical``.
+(a warm start carried onto another mesh can be one) has a large but finite energy, and such a start
+flows without the barrier until it is unfolded (``Relaxation.barrier_deferred_at_start``). It is
+reported as ``energy_barrier`` and, like ``energy_mesh``, left out of ``energy_physical``. Off by
+default for its cost (docs/numerics.md, "The corner down the continuation in G").
 
 Energies are assembled *relative to the far-field state* u₀ (undeformed interfaces, substrate
 uniformly compressed as by the literal energy alone): each surface integrand is

@@ -480,20 +480,19 @@ class Relaxation:
         their quadrature points (≤ 0: a cell folded in its plane or across the axis, also where
         det F, their product, stays positive; :attr:`DropletModel.plane_jacobian`); ``between``:
         also at the centroids and (the in-plane Jacobian) the edge midpoints."""
-        from mpi4py import MPI
-
-        cells = self._phase_cells[phase]
-        local = min(float(e.eval(self.model.mesh, cells).min()) for e in self._orientation_expressions[between]) \
-            if cells.size else math.inf
-        return self.model.mesh.comm.allreduce(local, op=MPI.MIN)
+        return self._smallest(self._orientation_expressions[between], phase)
 
     def barrier_orientation(self) -> float:
         """Smallest of the orientation barrier's two factors (in-plane Jacobian, hoop stretch) at its
         points (ORIENTATION_BARRIER_POINTS) over the substrate's cells; only with the barrier on."""
+        return self._smallest((self._barrier_orientation,), SUBSTRATE)
+
+    def _smallest(self, expressions, phase: int) -> float:
+        """Smallest value of ``expressions`` over ``phase``'s owned cells, on every rank."""
         from mpi4py import MPI
 
-        cells = self._phase_cells[SUBSTRATE]
-        local = float(self._barrier_orientation.eval(self.model.mesh, cells).min()) if cells.size else math.inf
+        cells = self._phase_cells[phase]
+        local = min(float(e.eval(self.model.mesh, cells).min()) for e in expressions) if cells.size else math.inf
         return self.model.mesh.comm.allreduce(local, op=MPI.MIN)
 
     def barrier_deferred_at_start(self) -> bool:
@@ -541,7 +540,6 @@ class Relaxation:
         deferred = model.barrier_active and self.barrier_deferred_at_start()
         if deferred:
             model.barrier_modulus.value = 0.0
-            res.barrier_deferred_steps = 0
         energy = model.relative_energy()
         E_ref = model.reference_energy()
         res.history.append(StepRecord(0, 0.0, energy + E_ref, 0.0, 0, True, "initial"))

@@ -224,6 +224,7 @@ class Relaxation:
         owned = _num_owned_cells(model.mesh)
         self._phase_cells = {phase: cells[cells < owned].astype(np.int32)
                              for phase in (SUBSTRATE, LIQUID) for cells in [model.cell_tags.find(phase)]}
+        self._barrier_engaged = False  # at the state of the last assemble_gradient (barrier_engaged)
         self.result = RelaxationResult(False, "not started", 0, 0, 0, 0.0)
 
     # -- linear algebra ---------------------------------------------------------------------
@@ -254,7 +255,8 @@ class Relaxation:
         for coefficient, vec, form in zip(dE, self.U, model.mesh_gradients):
             b.axpy(coefficient, self._assemble_vector(vec, form))
         b.axpy(-self.pressure, self._assemble_vector(self.g_volume, model.volume_gradient))
-        if model.barrier_active:
+        self._barrier_engaged = self.barrier_engaged()
+        if self._barrier_engaged:
             b.axpy(1.0, self._assemble_vector(self.g_barrier, model.barrier_gradient))
         return b
 
@@ -262,7 +264,8 @@ class Relaxation:
         """The sparse part of ∇²_u of the Lagrangian, ∇²Φ_τ + Σ ∂_iE_mesh ∇²S_i + ∇²E_barrier − p ∂²V, plus
         ``shift``·M (the dissipation metric), into the returned matrix (owned by self). The
         dense part U C Uᵀ (``U``, ``dense``, from :meth:`assemble_gradient`) is applied in
-        :meth:`solve_bordered`."""
+        :meth:`solve_bordered`; the barrier's Hessian only where :meth:`assemble_gradient` found it
+        engaged at this state."""
         structure = PETSc.Mat.Structure.SUBSET_NONZERO_PATTERN
         model = self.model
         _, dE, _ = model.mesh_energy()
@@ -271,7 +274,7 @@ class Relaxation:
         self.A.assemble()
         terms = [(self.H_volume, model.volume_hessian, -self.pressure)]
         terms += list(zip(self.H_mesh, model.mesh_hessians, dE))
-        if model.barrier_active:
+        if self._barrier_engaged:
             terms.append((self.H_barrier, model.barrier_hessian, 1.0))
         for matrix, form, coefficient in terms:
             matrix.zeroEntries()
@@ -486,6 +489,13 @@ class Relaxation:
         """Smallest of the orientation barrier's two factors (in-plane Jacobian, hoop stretch) at its
         points (ORIENTATION_BARRIER_POINTS) over the substrate's cells; only with the barrier on."""
         return self._smallest((self._barrier_orientation,), SUBSTRATE)
+
+    def barrier_engaged(self) -> bool:
+        """Whether the orientation barrier acts on the current state: it is on and some barrier point
+        has q < ε (ORIENTATION_BARRIER_THRESHOLD). Elsewhere its force and Hessian vanish
+        identically, and :meth:`assemble_gradient` and :meth:`assemble_hessian` skip their assembly,
+        which costs more than this check (docs/numerics.md, "The orientation barrier by default")."""
+        return self.model.barrier_active and self.barrier_orientation() < ORIENTATION_BARRIER_THRESHOLD
 
     def _smallest(self, expressions, phase: int) -> float:
         """Smallest value of ``expressions`` over ``phase``'s owned cells, on every rank."""

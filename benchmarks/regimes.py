@@ -59,8 +59,8 @@ def parse_args(argv=None):
     p.add_argument("--sets", nargs="+", default=["hybrid", "neumann"], choices=("hybrid", "neumann"))
     p.add_argument("--only", nargs="+", help="only these named points")
     p.add_argument("--verbose", action="store_true", help="step log of every relaxation (stderr)")
-    p.add_argument("--orientation-barrier", action="store_true", help="relax with the orientation barrier "
-                   "(softdrop relax --orientation-barrier)")
+    p.add_argument("--orientation-barrier", action=argparse.BooleanOptionalAction, default=True,
+                   help="relax with the orientation barrier (the default; softdrop relax --no-orientation-barrier)")
     p.add_argument("--max-steps", type=int, help="cap on pseudo-time steps (default: the solver's, 200)")
     return p.parse_args(argv)
 
@@ -114,7 +114,7 @@ def main(argv=None) -> int:
     print(f"softdrop regime map, resolution {args.resolution}; R = r_x = rigid-cap radius, V its volume, "
           f"everything else at its default", flush=True)
     print(HEADER, flush=True)
-    settings = {"orientation_barrier": True} if args.orientation_barrier else {}
+    settings = {"orientation_barrier": args.orientation_barrier}
     if args.max_steps is not None:
         settings["max_steps"] = args.max_steps
     if args.grid:

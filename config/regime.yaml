@@ -63,7 +63,7 @@ studies:
         G: [594.508, 1057.2, 1880.0, 3343.17, 5945.08, 10572.0, 18800.0]
         rx: {relative: [0.92, 0.95, 0.98, 1.01, 1.04, 1.07]}
       # H/R panel at R/ℓ = 0.1, 0.32 and 1 (H/R = 5 is in the blocks above); the soft thin-layer corner
-      # R/ℓ ≤ 1e-2, H/R ≤ 0.3 needs the orientation barrier and is study regime_corner below. The optimum
+      # R/ℓ ≤ 1e-2, H/R ≤ 0.3 needs the continuation far down in G and is study regime_corner below. The optimum
       # r_x* at R/ℓ = 0.1 is 0.50–0.53 R on H/R = 0.3, 0.58–0.62 R on 1 and 0.70–0.73 R on 20, but
       # 0.82 R and more on the thin H/R = 0.05, where the layer keeps the droplet nearly rigid: the
       # thin layer gets the R/ℓ = 1 grid at both R/ℓ. Every r_x of R/ℓ = 0.1 is also relaxed at
@@ -90,16 +90,15 @@ studies:
     description: >
       The droplets of study regime on thin layers, H = 0.05 and 0.3 µm, down the continuation in G
       from R/ℓ = 1 to R/ℓ = 3.2e-3 (G = 18.8 … 0.0594508 kPa), each case optimised over r_x. From the
-      far field this corner creeps to max_steps or folds; here every relaxation has the orientation
-      barrier and starts from the converged one at the nearest larger G (docs/regime-map.md, "The
-      soft thin-layer corner": H/R = 0.3 converges everywhere, H/R = 0.05 not below R/ℓ = 0.018 on its
-      lower r_x). Below R/ℓ ≈ 1.3e-3 the liquid pressure exceeds the substrate's bulk modulus
+      far field this corner creeps to max_steps (or, without the orientation barrier, folds); here
+      every relaxation starts from the converged one at the nearest larger G (docs/regime-map.md,
+      "The soft thin-layer corner": H/R = 0.3 converges everywhere, H/R = 0.05 not below
+      R/ℓ = 0.018 on its lower r_x). Below R/ℓ ≈ 1.3e-3 the liquid pressure exceeds the substrate's bulk modulus
       K = 1000 G on these layers, and the layer is crushed.
     substrate: [SG186]
     volume: [0.85738]
     theta_s: [0.0, 40.0]
     continuation: G
-    extra_args: "--orientation-barrier"
     blocks:
       # r_x* = 0.50–0.53 R on H/R = 0.3 at R/ℓ = 0.1 (study regime), r_x* ≥ 0.82 R on the thin
       # H/R = 0.05; below R/ℓ = 0.03 the energy on both layers rises with r_x from 0.4 R and 0.7 R

@@ -130,28 +130,26 @@ def test_warm_start_falls_back_and_refuses_clearly(neighbour, tmp_path):
     assert replaced.n_newton == run_case(capped, quiet=True)[2].n_newton
 
 
-def test_with_the_orientation_barrier_a_folded_fallback_start_flows_without_it(neighbour):
-    """The fallback's state, carried from r_x = 0.5 to 0.53 µm, folds cells near its old ridge
-    (measured: smallest barrier factor −1.71). With the orientation barrier on, such a start
-    flows without the barrier until every barrier point is at q ≥ ε, where switching it on adds no
-    energy (Relaxation.barrier_deferred_at_start). Before, the barrier's quadratic continuation
-    took that start to a pressure of 9.75e4 kPa and failed. Measured: converged in 34 Newton
-    iterations, the barrier deferred to the end (the stationary state has a point at q = 0.0997),
-    3.5e-5 fJ from the far-field start's state with the barrier (86)."""
+def test_a_deferred_barrier_comes_back_on_once_the_flow_has_unfolded_the_start(neighbour):
+    """Carried from r_x = 0.5 to 0.56 µm, the fallback's start is folded at the barrier's points and
+    flows without the barrier (Relaxation.barrier_deferred_at_start); once every barrier point is at
+    q ≥ ε the barrier comes back on, adding no energy, and the relaxation ends with it on in the
+    far-field start's stationary state. Measured: on after 13 of 35 steps, converged in 35 Newton
+    iterations; the far-field start takes 105."""
     from softdrop.solver.case import CaseSpec, run_case
     from softdrop.solver.warmstart import relax_with_fallback
 
-    spec = CaseSpec.create(**{**CASE, "G": G_STIFF, "rx": 0.53}, orientation_barrier=True)
-    cold_ds, _, cold = run_case(spec, quiet=True)
-    assert cold.converged and cold.barrier_deferred_steps == 0, cold.status  # the far-field start is not folded
-    capped = CaseSpec.create(**{**CASE, "G": G_STIFF, "rx": 0.53, "max_steps": 3}, orientation_barrier=True)
-    ds, _, result = relax_with_fallback(spec, neighbour, lambda: run_case(capped, quiet=True), quiet=True)
+    spec = CaseSpec.create(**{**CASE, "G": G_STIFF, "rx": 0.56})
+    capped = CaseSpec.create(**{**CASE, "G": G_STIFF, "rx": 0.56, "max_steps": 1})
+    ds, model, result = relax_with_fallback(spec, neighbour, lambda: run_case(capped, quiet=True), quiet=True)
     assert result.converged, result.status
-    assert result.barrier_deferred_steps > 0
-    assert float(ds.min_orientation) > 0  # the flow unfolded the transferred start
+    assert 0 < result.barrier_deferred_steps < len(result.accepted)  # deferred, then on again
+    assert model.barrier_active and float(ds.min_orientation) > 0
+    assert (ds.history_energy.diff("step") <= 2e-11).all()  # switching it on is no jump in the energy
+    cold_ds, _, cold = run_case(spec, quiet=True)
+    assert cold.converged and cold.barrier_deferred_steps == 0, cold.status
     assert float(ds.energy_physical) == pytest.approx(float(cold_ds.energy_physical), abs=2e-3)
     assert abs(float(ds.volume_error)) < 1e-12
-    assert (ds.history_energy.diff("step") <= 2e-11).all()  # one functional along the flow: no jump
 
 
 def test_an_optimum_that_does_not_converge_falls_back_on_the_grid_point_below(neighbour, tmp_path):
@@ -159,14 +157,21 @@ def test_an_optimum_that_does_not_converge_falls_back_on_the_grid_point_below(ne
     relaxes again from the grid relaxation at the largest r_x below it (the old ridge then lies under
     the new liquid, softdrop.study.config.Case.optimum_fallback) and reaches the far-field start's
     stationary state, with the first attempt's iterations reported; a state of another V, H or L is
-    refused before any relaxation, and a converged first attempt is returned as it is."""
+    refused before any relaxation, and a converged first attempt is returned as it is.
+
+    The carried state folds cells near its old ridge (measured: smallest barrier factor −1.71). With
+    the orientation barrier (the default) such a start flows without the barrier until every barrier
+    point is at q ≥ ε, where switching it on adds no energy (Relaxation.barrier_deferred_at_start);
+    before, the barrier's quadratic continuation took that start to a pressure of 9.75e4 kPa and
+    failed. Measured: converged in 34 Newton iterations, the barrier deferred to the end (the
+    stationary state has a point at q = 0.0997), 3.5e-5 fJ from the far-field start's state (86)."""
     from softdrop.solver.case import CaseSpec, run_case
     from softdrop.solver.fields import write_outputs
     from softdrop.solver.warmstart import relax_with_fallback
 
     spec = CaseSpec.create(**{**CASE, "G": G_STIFF, "rx": 0.53})
     cold_ds, cold_model, cold = run_case(spec, quiet=True)
-    assert cold.converged, cold.status
+    assert cold.converged and cold.barrier_deferred_steps == 0, cold.status  # the far-field start is not folded
     capped = CaseSpec.create(**{**CASE, "G": G_STIFF, "rx": 0.53, "max_steps": 3})
 
     def first():
@@ -175,12 +180,17 @@ def test_an_optimum_that_does_not_converge_falls_back_on_the_grid_point_below(ne
     fallback_ds, _, fallback = relax_with_fallback(spec, neighbour, first, quiet=True)  # the state at r_x = 0.5 µm
     assert fallback.converged and int(fallback_ds["warm_start"]) == 1
     assert int(fallback_ds["n_newton_wasted"]) == first()[2].n_newton > 0
-    assert fallback.n_newton < cold.n_newton  # measured: 34 against 81 from the far field
-    # the same stationary state (measured: to 2e-12 fJ; the tolerance admits a neighbouring discrete state,
+    assert fallback.n_newton < cold.n_newton  # measured: 34 against 86 from the far field
+    assert fallback.barrier_deferred_steps > 0  # the carried start was folded at the barrier's points
+    assert float(fallback_ds.min_orientation) > 0  # the flow unfolded it
+    assert (fallback_ds.history_energy.diff("step") <= 2e-11).all()  # one functional along the flow: no jump
+    # the same stationary state (measured: to 3.5e-5 fJ; the tolerance admits a neighbouring discrete state,
     # 4.9e-4 fJ apart in the continuation test above)
     assert float(fallback_ds.energy) == pytest.approx(float(cold_ds.energy), abs=2e-3)
     assert float(fallback_ds.indentation) == pytest.approx(float(cold_ds.indentation), abs=2e-3)
-    assert float(fallback_ds.tpcl_r) == pytest.approx(float(cold_ds.tpcl_r), abs=1e-6)  # the contact line of r_x*
+    # the contact line of r_x*, not of the carried 0.5 µm (measured: 8.6e-5 µm apart, since the far-field
+    # state ends with the barrier on and this one with it still deferred)
+    assert float(fallback_ds.tpcl_r) == pytest.approx(float(cold_ds.tpcl_r), abs=1e-3)
     assert abs(float(fallback_ds.volume_error)) < 1e-12
     # a converged first attempt is the result
     same_ds, _, same = relax_with_fallback(spec, neighbour, lambda: (cold_ds, None, cold), quiet=True)

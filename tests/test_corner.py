@@ -1,13 +1,13 @@
 """The soft thin-layer corner of the regime map (R/ℓ ≤ 1e-2, H/R ≤ 0.3): what the solver says
 there. At R/ℓ = 1e-3 on a layer H = 0.3 R the droplet's Laplace pressure exceeds the substrate's
 K = 1000 G, which K/2 (J − 1)² cannot carry (its largest restoring pressure is K, at J = 0): the
-confined layer must carry the rest by shear. Without the orientation barrier the relaxation does
-not converge there and must say so honestly — not converged, the cause named, the volume still
-exact — and the pressure cause must go away when K is raised (docs/numerics.md, "The soft
-thin-layer corner"). With the orientation barrier (``--orientation-barrier``,
-softdrop.solver.model), which refuses the folds between the quadrature points that the squeezed
-film's cells make on these meshes, the corner converges to fold-free states (docs/numerics.md,
-"The orientation barrier")."""
+confined layer must carry the rest by shear. Without the orientation barrier
+(``--no-orientation-barrier``) the relaxation does not converge there and must say so honestly —
+not converged, the cause named, the volume still exact — and the pressure cause must go away when
+K is raised (docs/numerics.md, "The soft thin-layer corner"). With the orientation barrier (the
+default, softdrop.solver.model), which refuses the folds between the quadrature points that the
+squeezed film's cells make on these meshes, the corner converges to fold-free states
+(docs/numerics.md, "The orientation barrier")."""
 
 from __future__ import annotations
 
@@ -30,13 +30,13 @@ def corner_case(**kw) -> CaseSpec:
     return CaseSpec.create("SG186", volume, 1.0, G=1e-3 * t.gamma_al, H=0.3, resolution="coarse", **kw)
 
 
-def test_crushed_thin_layer_is_reported_not_converged_with_its_cause():
-    """The stiff start (softdrop.solver.relax) carries the droplet past the cap's pressure
+def test_without_the_barrier_the_crushed_thin_layer_is_reported_not_converged_with_its_cause():
+    """Without the orientation barrier: the stiff start (softdrop.solver.relax) carries the droplet past the cap's pressure
     (30 kPa > K = 18.8 kPa) until p < K, but the squeezed layer then folds (measured, coarse:
     p = 15.2 kPa, 67 stiff steps, 117 Newton iterations): the status names the fold, and the
     liquid's boundary crossing itself exactly when it did (it did before the step-control ceiling
     after a poor step, docs/numerics.md; now its harmonic interior keeps det F = 0.16)."""
-    spec = corner_case()
+    spec = corner_case(orientation_barrier=False)
     ds, model, result = run_case(spec, comm=MPI.COMM_SELF, quiet=True)
     assert not result.converged
     assert model.initial_pressure() > model.params.K and result.stiff_start_steps > 0
@@ -49,7 +49,7 @@ def test_crushed_thin_layer_is_reported_not_converged_with_its_cause():
 def test_the_pressure_cause_goes_away_with_a_stiffer_substrate():
     """K = 100·(2γ_al/R): the pressure is far below K. The run is short-capped (the corner does
     not converge either way, docs/numerics.md); its status must not blame K."""
-    spec = corner_case(max_steps=20)
+    spec = corner_case(max_steps=20, orientation_barrier=False)
     spec = dataclasses.replace(spec, K=200 * spec.tensions.gamma_al)
     _, model, result = run_case(spec, comm=MPI.COMM_SELF, quiet=True)
     assert result.pressure < 0.1 * model.params.K
@@ -58,9 +58,9 @@ def test_the_pressure_cause_goes_away_with_a_stiffer_substrate():
 
 
 def test_without_the_stiff_start_the_pressure_is_named_as_the_cause():
-    """The flow from the cap without the stiff start crushes the layer while p > K (measured,
+    """Without the barrier: the flow from the cap without the stiff start crushes the layer while p > K (measured,
     coarse: p = 19.7 kPa against K = 18.8 kPa after 64 Newton iterations); the status says so."""
-    spec = corner_case(stiff_start=False)
+    spec = corner_case(stiff_start=False, orientation_barrier=False)
     _, model, result = run_case(spec, comm=MPI.COMM_SELF, quiet=True)
     assert not result.converged and result.stiff_start_steps == 0
     assert result.pressure > model.params.K
@@ -68,12 +68,12 @@ def test_without_the_stiff_start_the_pressure_is_named_as_the_cause():
 
 
 def test_with_the_orientation_barrier_the_crushed_layer_converges_fold_free():
-    """The same case with the orientation barrier: the stiff start carries the droplet until that
+    """The same case with the orientation barrier (the default): the stiff start carries the droplet until that
     flow is stationary, and the relaxation converges to a fold-free state (measured: 182 Newton
     iterations, 149 stiff steps, min_orientation 0.021) in which the droplet has squeezed the layer
     on the axis from 0.3 µm to 7 nm (indentation 0.293 µm) at p = 18.82 kPa ≈ K: the confined film
     carries the rest by shear (smallest det F at the quadrature points 0.43)."""
-    spec = corner_case(orientation_barrier=True)
+    spec = corner_case()
     ds, model, result = run_case(spec, comm=MPI.COMM_SELF, quiet=True)
     assert result.converged, result.status
     assert model.initial_pressure() > model.params.K and result.stiff_start_steps > 0
@@ -93,12 +93,12 @@ def test_with_the_orientation_barrier_the_squeezed_layer_converges_fold_free():
     t = materials.case_tensions("SG186", 0.0)
     volume = cap_volume(1.0, math.tan(math.radians(t.young_angle) / 2))
     case = dict(G=1e-2 * t.gamma_al, H=0.3, resolution="coarse", max_steps=400)
-    without_ds, _, without = run_case(CaseSpec.create("SG186", volume, 1.0, **case), comm=MPI.COMM_SELF, quiet=True)
+    without_ds, _, without = run_case(CaseSpec.create("SG186", volume, 1.0, **case, orientation_barrier=False),
+                                      comm=MPI.COMM_SELF, quiet=True)
     assert not (without.converged and float(without_ds.min_orientation) > 0)
     if not without.converged and float(without_ds.min_orientation) <= 0:  # the status names the option
-        assert "folded between its quadrature points" in without.status and "--orientation-barrier" in without.status
-    ds, _, result = run_case(CaseSpec.create("SG186", volume, 1.0, **case, orientation_barrier=True),
-                             comm=MPI.COMM_SELF, quiet=True)
+        assert "folded between its quadrature points" in without.status and "orientation barrier" in without.status
+    ds, _, result = run_case(CaseSpec.create("SG186", volume, 1.0, **case), comm=MPI.COMM_SELF, quiet=True)  # the default
     assert result.converged, result.status
     assert float(ds.min_orientation) > 0
     assert abs(float(ds.volume_error)) <= 1e-12

@@ -53,8 +53,9 @@ def test_energy_descends_and_volume_is_conserved(soft_reference):
     assert abs(float(ds.volume_error)) <= 10 * VOLUME_TOLERANCE
     # no substrate cell folded, not even between its quadrature points (measured: 0.97)
     assert 0 < float(ds.min_orientation) == result.min_orientation
-    # the orientation barrier (softdrop.solver.model) is off by default: not a term of the state
-    assert float(ds.energy_barrier) == 0.0
+    # the orientation barrier (softdrop.solver.model) is on by default, but no barrier point of
+    # this state is below its threshold: it is no term of the state
+    assert ds.attrs["orientation_barrier"] == 1 and float(ds.energy_barrier) == 0.0
     assert float(ds.energy_physical) == float(ds.energy) - float(ds.energy_mesh)
 
 
@@ -160,6 +161,7 @@ def test_orientation_barrier_derivatives_match_finite_differences():
                              base=squeezed)
     barrier = model._assemble(model.barrier_energy)
     assert 0.06 < ORIENTATION_BARRIER_THRESHOLD and barrier > 1e3  # fJ: active everywhere (measured 2.3e5 fJ)
+    assert relaxation.barrier_engaged()  # so its force and Hessian are assembled (the matrix error above)
     assert fd.matrix_error <= 1e-6
     assert fd.energy_difference == pytest.approx(fd.energy_derivative, rel=1e-6)
 

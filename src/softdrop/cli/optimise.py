@@ -26,6 +26,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-wall", type=float, default=float("inf"), metavar="s", help="cap on wall time per relaxation")
     parser.add_argument("--linear-solver", choices=registry.LINEAR_SOLVERS, default=registry.LINEAR_SOLVERS[0])
     parser.add_argument("--scheme", choices=registry.SCHEMES, default=registry.SCHEMES[0])
+    options.add_orientation_barrier(parser)
     parser.add_argument("--search", choices=("energy", "derivative"), default="derivative",
                         help="secant method on dE/dr_x (the configurational force, default) or search on the energies "
                              "alone (least-squares parabola/cubic); docs/numerics.md 'Optimum search'")
@@ -55,7 +56,8 @@ def run(args: argparse.Namespace) -> int:
         values = options.parameter_values(args, [p for p in registry.PARAMETERS if p.name != "rx"])
         mesh = {name: getattr(args, name) for name in ("initial_shape", "resolution", *registry.MESH_SIZES)}
         kwargs = {**values, **mesh, "energy": args.energy, "max_steps": args.max_steps, "max_wall": args.max_wall,
-                  "linear_solver": args.linear_solver, "scheme": args.scheme}
+                  "linear_solver": args.linear_solver, "scheme": args.scheme,
+                  "orientation_barrier": args.orientation_barrier}
         from softdrop.solver.optimum import case_prior
 
         r_cap, _ = case_prior(kwargs)

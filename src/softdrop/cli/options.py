@@ -43,6 +43,14 @@ def add_mesh_options(parser: argparse.ArgumentParser) -> None:
                            help=f"override: {text}")
 
 
+def add_orientation_barrier(parser: argparse.ArgumentParser) -> None:
+    """``--orientation-barrier`` / ``--no-orientation-barrier`` (Settings.orientation_barrier, on by default)."""
+    parser.add_argument("--orientation-barrier", action=argparse.BooleanOptionalAction, default=True,
+                        help="a barrier against substrate cells folding between their quadrature points, on by "
+                        "default (docs/numerics.md, \"The orientation barrier\"): the soft thin-layer corner "
+                        "converges with it; --no-orientation-barrier relaxes without it")
+
+
 def parameter_values(args: argparse.Namespace, parameters=registry.PARAMETERS) -> dict:
     """The parameters given on the command line (None = not given, left out)."""
     return {p.name: getattr(args, p.name) for p in parameters if getattr(args, p.name) is not None}

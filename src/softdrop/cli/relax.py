@@ -20,9 +20,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--linear-solver", choices=registry.LINEAR_SOLVERS, default=registry.LINEAR_SOLVERS[0])
     parser.add_argument("--scheme", choices=registry.SCHEMES, default=registry.SCHEMES[0],
                         help="one Newton iteration per Kelvin–Voigt step (default) or full minimisation of each step")
-    parser.add_argument("--orientation-barrier", action="store_true", help="a barrier against substrate cells "
-                        "folding between their quadrature points (docs/numerics.md, \"The orientation barrier\"): "
-                        "the soft thin-layer corner converges with it")
+    options.add_orientation_barrier(parser)
     parser.add_argument("--quiet", action="store_true", help="no progress output")
     parser.add_argument("--out", required=True, metavar="FILE.nc", help="netCDF output")
     parser.add_argument("--save-state", action="store_true", help="also store the final displacement in the "

@@ -51,8 +51,8 @@ to in the continuum; its normal force is a surface-tension perturbation k(1 − 
 bounded whatever the overall compression of Γ_al. On a mesh it acts like a mesh dependence and
 is reported as ``energy_mesh`` (its size against the mesh error: docs/numerics.md).
 
-A second numerical term, off by default (``softdrop relax --orientation-barrier``,
-``Settings.orientation_barrier``), keeps the substrate's P2 cells from folding *between* the quadrature
+A second numerical term, on by default (``softdrop relax --no-orientation-barrier`` and
+``Settings.orientation_barrier`` turn it off), keeps the substrate's P2 cells from folding *between* the quadrature
 points, where the three-point rule does not see det F (docs/numerics.md, "Folds between the
 quadrature points"): a logarithmic barrier on the in-plane Jacobian j and the hoop stretch h of
 each substrate cell at its vertices, edge midpoints and centroid,
@@ -60,13 +60,15 @@ each substrate cell at its vertices, edge midpoints and centroid,
     E_barrier = μ_b 2π r_x Σ_cells |T| Σ_p (1/7) β(q_p),   β(q) = −ln(q/ε) + q/ε − 1 for q < ε, else 0 (relaxed below q = 0.01 ε),
 
 for q = j and q = h, ε = :data:`ORIENTATION_BARRIER_THRESHOLD`, μ_b = :data:`ORIENTATION_BARRIER_MODULUS`·G
-(μ_b = 0 when off: its forms are then not assembled).
+(μ_b = 0 when off: its forms are then not assembled; on, its force and Hessian are assembled
+only at states where some point has q < ε, ``Relaxation.barrier_engaged``).
 It is zero with its force and Hessian wherever every such point has j, h ≥ ε, and continued below
 q = 0.01 ε by its quadratic Taylor polynomial (:data:`ORIENTATION_BARRIER_RELAXED`): a folded state
 (a warm start carried onto another mesh can be one) has a large but finite energy, and such a start
 flows without the barrier until it is unfolded (``Relaxation.barrier_deferred_at_start``). It is
-reported as ``energy_barrier`` and, like ``energy_mesh``, left out of ``energy_physical``. Off by
-default for its cost (docs/numerics.md, "The corner down the continuation in G").
+reported as ``energy_barrier`` and, like ``energy_mesh``, left out of ``energy_physical``. It is the
+default since its cost and its effect on the studies were measured (docs/numerics.md, "The
+orientation barrier by default").
 
 Energies are assembled *relative to the far-field state* u₀ (undeformed interfaces, substrate
 uniformly compressed as by the literal energy alone): each surface integrand is

@@ -122,10 +122,11 @@ class Settings:
     #: the stiff start (STIFF_START_PRESSURE) for a flow from the far-field state, whose
     #: initial pressure is the cap's; off for a warm start (softdrop.solver.case.run_case).
     stiff_start: bool = True
-    #: the orientation barrier of softdrop.solver.model (``softdrop relax --orientation-barrier``):
-    #: off by default; on, the soft thin-layer corner converges (docs/numerics.md, "The orientation
-    #: barrier")
-    orientation_barrier: bool = False
+    #: the orientation barrier of softdrop.solver.model: on by default (``softdrop relax
+    #: --no-orientation-barrier`` turns it off); with it the soft thin-layer corner converges and no
+    #: substrate cell folds between its quadrature points (docs/numerics.md, "The orientation
+    #: barrier" and "The orientation barrier by default")
+    orientation_barrier: bool = True
 
     def __post_init__(self):
         if self.scheme not in SCHEMES:
@@ -686,7 +687,7 @@ class Relaxation:
                        "(a larger --K removes this cause)")
         if not self.settings.orientation_barrier and (folded := self.min_orientation(SUBSTRATE, between=True)) <= 0:
             causes += (f"; a substrate cell is folded between its quadrature points (min_orientation {folded:.3g}): "
-                       "--orientation-barrier refuses such folds")
+                       "the orientation barrier, on unless --no-orientation-barrier, refuses such folds")
         return causes
 
     def _log(self, message: str):

@@ -69,7 +69,8 @@ properties:
         description: wall-time cap per relaxation (s)
       quiet: {type: boolean, default: false, description: 'pass --quiet to softdrop relax (default: the step table
           goes to the rule''s log file as the relaxation runs)'}
-      extra_args: {type: string, default: '', description: further options appended to every softdrop relax call}
+      extra_args: {type: string, default: '', description: further options appended to every softdrop relax and
+          softdrop optimise call}
   mpi:
     type: object
     default: {}
@@ -542,7 +543,8 @@ $defs:
         description: wall-time cap per relaxation (s)
       quiet: {type: boolean, description: 'pass --quiet to softdrop relax (default: the step table goes to the rule''s
           log file as the relaxation runs)'}
-      extra_args: {type: string, description: further options appended to every softdrop relax call}
+      extra_args: {type: string, description: further options appended to every softdrop relax and softdrop optimise
+          call}
     anyOf:
     - required: [substrate, volume]
     - required: [blocks]

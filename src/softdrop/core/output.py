@@ -27,7 +27,7 @@ SCALARS: dict[str, tuple[str, str]] = {
     "energy_al": ("fJ", "air-liquid interface energy"),
     "energy_ls": ("fJ", "liquid-substrate interface energy"),
     "energy_mesh": ("fJ", "liquid mesh-quality terms (zero for a uniform map of the liquid; included in energy)"),
-    "energy_barrier": ("fJ", "substrate orientation barrier of --orientation-barrier (zero when off, and unless a cell's in-plane Jacobian or hoop stretch falls below 0.1 at a vertex, edge midpoint or centroid; included in energy)"),
+    "energy_barrier": ("fJ", "substrate orientation barrier (zero with --no-orientation-barrier, and unless a cell's in-plane Jacobian or hoop stretch falls below 0.1 at a vertex, edge midpoint or centroid; included in energy)"),
     "energy_physical": ("fJ", "free energy without the numerical terms: energy - energy_mesh - energy_barrier (what the r_x fit uses)"),
     "tpcl_r": ("um", "radius of the three-phase contact line"),
     "tpcl_z": ("um", "height of the three-phase contact line"),

@@ -184,7 +184,7 @@ def run_case(spec: CaseSpec, comm=None, msh=None, quiet: bool = False, initial_g
         "title": "stationary droplet on a soft substrate (softdrop relax)",
         **spec.attributes(),
         "K": params.K,
-        "orientation_barrier": int(relaxation.settings.orientation_barrier),  # softdrop relax --orientation-barrier
+        "orientation_barrier": int(relaxation.settings.orientation_barrier),  # 0: softdrop relax --no-orientation-barrier
         "status": result.status,
         "arc_fit_status": values.pop("arc_fit_status"),  # "ok" or why contact_angle is NaN
         "mesh_file": str(msh) if msh is not None else "none",

@@ -89,7 +89,7 @@ def _solver_options(defaults: bool) -> dict:
                               description="wall-time cap per relaxation (s)"),
         "quiet": {"type": "boolean", **d(False), "description": "pass --quiet to softdrop relax (default: the step "
                   "table goes to the rule's log file as the relaxation runs)"},
-        "extra_args": {"type": "string", **d(""), "description": "further options appended to every softdrop relax call"},
+        "extra_args": {"type": "string", **d(""), "description": "further options appended to every softdrop relax and softdrop optimise call"},
     }
 
 

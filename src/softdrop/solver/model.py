@@ -383,7 +383,7 @@ class DropletModel:
         dx_barrier = ufl.Measure("dx", domain=mesh, subdomain_data=self.cell_tags, metadata={
             "quadrature_rule": "custom", "quadrature_points": barrier_points,
             "quadrature_weights": np.full(len(barrier_points), 0.5 / len(barrier_points))})
-        # μ_b: 0 (off, the default) or ORIENTATION_BARRIER_MODULUS·G, set by the relaxation
+        # μ_b: ORIENTATION_BARRIER_MODULUS·G (on, the default) or 0 (off), set by the relaxation
         # (Settings.orientation_barrier); off, the barrier is not assembled (barrier_active).
         self.barrier_modulus = fem.Constant(mesh, 0.0)
         eps, mu_b = ORIENTATION_BARRIER_THRESHOLD, self.barrier_modulus

@@ -135,7 +135,7 @@ def test_a_deferred_barrier_comes_back_on_once_the_flow_has_unfolded_the_start(n
     flows without the barrier (Relaxation.barrier_deferred_at_start); once every barrier point is at
     q ≥ ε the barrier comes back on, adding no energy, and the relaxation ends with it on in the
     far-field start's stationary state. Measured: on after 13 of 35 steps, converged in 35 Newton
-    iterations; the far-field start takes 105."""
+    iterations; the far-field start takes 87."""
     from softdrop.solver.case import CaseSpec, run_case
     from softdrop.solver.warmstart import relax_with_fallback
 

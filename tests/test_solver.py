@@ -166,6 +166,28 @@ def test_orientation_barrier_derivatives_match_finite_differences():
     assert fd.energy_difference == pytest.approx(fd.energy_derivative, rel=1e-6)
 
 
+def test_the_barrier_is_skipped_only_where_its_force_and_hessian_vanish():
+    """Relaxation.barrier_engaged lets the relaxation skip the barrier's force and Hessian. That is
+    exact only if both vanish identically at a state whose barrier points all have q ≥ ε: here a
+    smooth deformation of a few per cent (every q near 1), with the barrier on (the default)."""
+    from dolfinx.fem import petsc as fem_petsc
+    from softdrop.solver.relax import Relaxation, Settings
+
+    spec = CaseSpec.create("SG186", 0.85, 1.0, resolution="coarse")
+    md = create_mesh(MPI.COMM_WORLD, spec.geometry, spec.resolution)
+    model = DropletModel(md, spec.geometry, Parameters.create(spec.G, spec.tensions))
+    relaxation = Relaxation(model, Settings(quiet=True))
+    model.u.interpolate(lambda x: np.vstack([0.02 * np.sin(x[0]), -0.03 * np.cos(x[1])]))
+    model.u.x.scatter_forward()
+    assert model.barrier_active and not relaxation.barrier_engaged()
+    assert 0.5 < relaxation.barrier_orientation()
+    assert model.barrier_value() == 0.0
+    gradient = fem_petsc.assemble_vector(model.barrier_gradient)
+    hessian = fem_petsc.assemble_matrix(model.barrier_hessian)
+    hessian.assemble()
+    assert gradient.norm() == 0.0 and hessian.norm() == 0.0
+
+
 def test_meshed_liquid_volume_equals_V_and_presets_scale():
     geometry = Geometry.create(0.85, 1.0, 7.0, shape="ellipse")
     res = Resolution.preset("coarse", rx=1.0, H=7.0, lambda_c=0.084)

@@ -166,6 +166,43 @@ def test_orientation_barrier_derivatives_match_finite_differences():
     assert fd.energy_difference == pytest.approx(fd.energy_derivative, rel=1e-6)
 
 
+def test_the_newton_matrix_is_symmetric_and_its_ldlt_direction_is_the_lu_one():
+    """MUMPS factorises the Newton matrix as LDLᵀ from its upper triangle (softdrop.solver.linalg):
+    exact only for a symmetric matrix. At the state of the barrier's finite-difference test, where
+    every term of the Hessian acts (elastic, surface, −p ∂²V, the mesh functional, the barrier,
+    the dissipation metric at τ = 0.3), the matrix is symmetric to round-off, and the bordered
+    Newton direction from LDLᵀ is the one from LU (SuperLU_DIST)."""
+    from softdrop.solver.linalg import LINEAR_SOLVERS, direct_solver
+    from softdrop.solver.relax import Relaxation, Settings
+
+    assert LINEAR_SOLVERS["mumps"]["pc_type"] == "cholesky"
+    spec = CaseSpec.create("SG186", 0.85, 1.0, resolution="coarse")
+    md = create_mesh(MPI.COMM_WORLD, spec.geometry, spec.resolution)
+    model = DropletModel(md, spec.geometry, Parameters.create(spec.G, spec.tensions))
+    relaxation = Relaxation(model, Settings(quiet=True))
+    H = spec.geometry.H
+
+    def squeezed(points):
+        return np.column_stack([np.zeros(len(points)), -0.94 * np.minimum(points[:, 1], H)])
+
+    central_differences(model, relaxation, state=1e-5, direction=1.0, eps=1e-7, seed=1, pressure=30.0, base=squeezed)
+    assert relaxation.barrier_engaged()
+    rhs = relaxation.assemble_gradient().copy()
+    rhs.scale(-1.0)
+    A = relaxation.assemble_hessian()
+    asymmetry = A.copy()
+    asymmetry.axpy(-1.0, A.transpose())
+    assert asymmetry.norm() <= 1e-13 * A.norm()  # measured 9.6e-17
+    directions = []
+    for name in ("mumps", "superlu_dist"):
+        relaxation.ksp = direct_solver(MPI.COMM_WORLD, A, name)
+        du = rhs.duplicate()
+        relaxation.solve_bordered(rhs, du)
+        directions.append(du)
+    difference = directions[0] - directions[1]
+    assert difference.norm() <= 1e-8 * directions[1].norm()  # measured 4.2e-12
+
+
 def test_the_barrier_is_skipped_only_where_its_force_and_hessian_vanish():
     """Relaxation.barrier_engaged lets the relaxation skip the barrier's force and Hessian. That is
     exact only if both vanish identically at a state whose barrier points all have q ≥ ε: here a

@@ -5,13 +5,21 @@ from __future__ import annotations
 import dolfinx_solver  # noqa: F401  (must precede petsc4py)
 from petsc4py import PETSc
 
-#: Linear solver options (one place). MUMPS' ICNTL(14) raises the workspace estimate: the
-#: strongly graded meshes otherwise trigger INFOG(1) = -9 (workspace too small) at the first
-#: factorisation.
+#: Linear solver options (one place). Every matrix factorised here is symmetric: the Newton
+#: matrix is the Hessian of a Lagrangian (second derivatives of scalar forms, plus the
+#: dissipation metric), the liquid's harmonic extension a Laplacian. MUMPS therefore factorises
+#: it as LDLᵀ (PETSc's ``cholesky`` on a matrix not flagged SPD is MUMPS' SYM = 2, symmetric
+#: indefinite with 2×2 pivots): the Newton matrix is indefinite (the pressure term −p ∂²V, the
+#: shear-free liquid), and LDLᵀ takes about half the work of LU. Measured on the reference case
+#: (``benchmarks/reference_case.py``): linear solves 3.35 → 2.05 s of a 5.44 → 4.15 s
+#: relaxation, the same 28 Newton iterations and energy (docs/numerics.md, "Bordered Newton
+#: system"). SuperLU_DIST has no symmetric factorisation and stays LU. MUMPS' ICNTL(14) raises
+#: the workspace estimate: the strongly graded meshes otherwise trigger INFOG(1) = -9 (workspace
+#: too small) at the first factorisation.
 LINEAR_SOLVERS: dict[str, dict[str, object]] = {
     "mumps": {
         "ksp_type": "preonly",
-        "pc_type": "lu",
+        "pc_type": "cholesky",
         "pc_factor_mat_solver_type": "mumps",
         "mat_mumps_icntl_14": 200,
     },

@@ -74,7 +74,7 @@ class LiquidMesh:
         A.mult(x, residual)  # (A u)_f = A_ff u_f + A_fc u_c
         A_ff = A.createSubMatrix(self.free, self.free)
         r_f = residual.getSubVector(self.free)
-        ksp = direct_solver(self.model.mesh.comm, A_ff)  # one LU factorisation (MUMPS)
+        ksp = direct_solver(self.model.mesh.comm, A_ff)  # one LDLᵀ factorisation (MUMPS)
         delta = r_f.duplicate()
         ksp.solve(r_f, delta)
         residual.restoreSubVector(self.free, r_f)

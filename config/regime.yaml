@@ -110,6 +110,22 @@ studies:
         G: [18.8, 5.94508, 1.88, 1.0572, 0.594508, 0.334317, 0.188, 0.10572, 0.0594508]
         rx: {relative: [0.46, 0.52, 0.58, 0.64, 0.7, 0.76, 0.82, 0.88, 0.94, 1.0]}
     figures: [regime, energy_rx]
+  regime_corner_small:
+    title: "The soft thin-layer corner, small and coarse: SG186 hybrid droplet on H/R = 0.3, R/ℓ = 0.1 and 0.032"
+    description: >
+      The test version of study regime_corner (tests/workflow/test_workflow_regime.py): coarse meshes,
+      the hybrid set only, one step of its continuation in G (R/ℓ = 0.1 -> 0.032, a quarter decade
+      skipped) on the H/R = 0.3 layer, with six r_x around the optima of both G.
+    resolution: coarse
+    substrate: [SG186]
+    volume: [0.85738]
+    theta_s: [0.0]
+    continuation: G
+    blocks:
+      - H: [0.3]
+        G: [1.88, 0.594508]
+        rx: {relative: [0.28, 0.34, 0.4, 0.46, 0.52, 0.58]}
+    figures: [regime]
   regime_small:
     title: "Regime map, small and coarse: Neumann ϑs = 40°, R/ℓ = 1e-3 and 10, H/R = 5 and 1"
     description: >

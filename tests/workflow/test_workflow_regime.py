@@ -3,6 +3,10 @@
 dimensions, every case has its own mesh length, and the liquid-like droplet (R/ℓ = 1e-3) has
 the apparent angle of the Neumann lens derived here from the tensions, the stiff one (R/ℓ = 10)
 an angle between that and Young's.
+
+The soft thin-layer corner the same way (study ``regime_corner_small``): one step of the
+continuation in G on H/R = 0.3 converges everywhere with the default orientation barrier,
+fold-free, and the softer droplet sinks and squeezes the layer into a film.
 """
 
 from __future__ import annotations
@@ -28,15 +32,24 @@ def neumann_lens_angle(gas, gal, gls):
     return 180.0 - air
 
 
-@pytest.fixture(scope="module")
-def study(tmp_path_factory):
-    work = tmp_path_factory.mktemp("regime")
+def run_study(tmp_path_factory, name):
+    work = tmp_path_factory.mktemp(name)
     cfg = yaml.safe_load((REPO / "config" / "regime.yaml").read_text())
-    cfg["run"] = ["regime_small"]
+    cfg["run"] = [name]
     cfg["solver"]["max_wall"] = 600
     path = write_config(work, cfg)
     proc = snakemake(work, path, timeout=2400)
-    return {"work": work, "run": proc, "ds": xr.open_dataset(work / "results" / "regime_small" / "regime_small.nc")}
+    return {"work": work, "run": proc, "ds": xr.open_dataset(work / "results" / name / f"{name}.nc")}
+
+
+@pytest.fixture(scope="module")
+def corner(tmp_path_factory):
+    return run_study(tmp_path_factory, "regime_corner_small")
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory):
+    return run_study(tmp_path_factory, "regime_small")
 
 
 def test_regime_dataset_has_the_map_variables(study):
@@ -78,3 +91,30 @@ def test_liquid_like_end_approaches_the_neumann_lens(study):
     assert float(soft["opt_elevation_over_ell"]) < 1e-3 < float(stiff["opt_elevation_over_ell"])
     # the thinner layer at the same R/ℓ is in the H/R panel's series
     assert np.isfinite(float(ds.sel(H=1.0, G=188.0)["opt_contact_angle"]))
+
+
+def test_the_thin_layer_corner_converges_down_the_continuation_and_squeezes_the_layer(corner):
+    """Hybrid set, H/R = 0.3, R/ℓ = 0.1 (far field) then 0.032 (warm from it), coarse. Without the
+    orientation barrier this corner creeps to max_steps or folds (docs/numerics.md, "The soft
+    thin-layer corner"); with it every relaxation converges to a fold-free state. The softer droplet
+    sits lower, on a smaller base, at a smaller angle, on a film under a tenth of the layer."""
+    ds = corner["ds"].squeeze(["substrate", "volume", "theta_s", "H"])
+    counts = job_counts(corner["run"].stdout + corner["run"].stderr)
+    assert counts.get("relax") == 12 and counts.get("optimum") == 2, counts
+    stiff, soft = ds.sel(G=1.88), ds.sel(G=0.594508)
+    assert float(soft["R_over_ell"]) == pytest.approx(10**-1.5, rel=1e-5)
+    assert (stiff["warm_start"].values == 0).all() and (soft["warm_start"].values == 1).all()
+    assert (ds["converged"].values == 1).all() and (ds["min_orientation"].values > 0).all()
+    assert (ds["energy_barrier"].values < 1e-2).all()  # fJ, against ≈ 450 fJ: measured ≤ 8.8e-4
+    for case in (stiff, soft):
+        assert str(case["fit_status"].values) == "ok", str(case["fit_message"].values)
+        assert float(case["opt_converged"]) == 1 and float(case["opt_min_orientation"]) > 0
+    # measured at coarse: r_x* 0.477 -> 0.308 R, θ_app 39.38 -> 33.13°, ind/R 0.243 -> 0.307; study
+    # regime_corner at default: 0.491 -> 0.306 R, 40.76 -> 35.39°, 0.227 -> 0.278 (docs/regime-map.md)
+    assert float(soft["opt_rx"]) < float(stiff["opt_rx"]) - 0.1
+    assert float(soft["opt_contact_angle"]) < float(stiff["opt_contact_angle"]) - 3.0
+    for case, theta_default in ((stiff, 40.76), (soft, 35.39)):
+        assert abs(float(case["opt_contact_angle"]) - theta_default) < 3.0
+    film = {G: float(case["opt_far_field_z"] - case["opt_indentation"]) for G, case in (("stiff", stiff), ("soft", soft))}
+    # the liquid–substrate interface on the axis above the wafer (z = 0), measured 68 and 19 nm
+    assert 0 < film["soft"] < 0.1 * 0.3 < film["stiff"]

@@ -195,6 +195,7 @@ def test_the_newton_matrix_is_symmetric_and_its_ldlt_direction_is_the_lu_one():
     assert asymmetry.norm() <= 1e-13 * A.norm()  # measured 9.6e-17
     directions = []
     for name in ("mumps", "superlu_dist"):
+        relaxation.ksp.destroy()
         relaxation.ksp = direct_solver(MPI.COMM_WORLD, A, name)
         du = rhs.duplicate()
         relaxation.solve_bordered(rhs, du)

@@ -10,12 +10,11 @@ from petsc4py import PETSc
 #: dissipation metric), the liquid's harmonic extension a Laplacian. MUMPS therefore factorises
 #: it as LDLᵀ (PETSc's ``cholesky`` on a matrix not flagged SPD is MUMPS' SYM = 2, symmetric
 #: indefinite with 2×2 pivots): the Newton matrix is indefinite (the pressure term −p ∂²V, the
-#: shear-free liquid), and LDLᵀ takes about half the work of LU. Measured on the reference case
-#: (``benchmarks/reference_case.py``): linear solves 3.35 → 2.05 s of a 5.44 → 4.15 s
-#: relaxation, the same 28 Newton iterations and energy (docs/numerics.md, "Bordered Newton
-#: system"). SuperLU_DIST has no symmetric factorisation and stays LU. MUMPS' ICNTL(14) raises
-#: the workspace estimate: the strongly graded meshes otherwise trigger INFOG(1) = -9 (workspace
-#: too small) at the first factorisation.
+#: shear-free liquid), and LDLᵀ takes about half the work of LU for the same stationary states
+#: (measured in docs/numerics.md, "The Newton matrix as LDLᵀ"; tested in tests/test_solver.py).
+#: SuperLU_DIST has no symmetric factorisation and stays LU. MUMPS' ICNTL(14) raises the
+#: workspace estimate: the strongly graded meshes otherwise trigger INFOG(1) = -9 (workspace too
+#: small) at the first factorisation.
 LINEAR_SOLVERS: dict[str, dict[str, object]] = {
     "mumps": {
         "ksp_type": "preonly",

@@ -141,11 +141,11 @@ def test_newton_matrix_and_gradients_match_finite_differences(energy):
     assert fd.volume_difference == pytest.approx(fd.volume_derivative, rel=1e-6)
 
 
-def test_orientation_barrier_derivatives_match_finite_differences():
-    """The same at a state where the orientation barrier (softdrop.solver.model) acts in every
-    substrate cell: the substrate compressed to 0.06 of its thickness (in-plane Jacobian 0.06 < 0.1
-    at every point), the liquid moved down with it, plus a random displacement."""
-    from softdrop.solver.model import ORIENTATION_BARRIER_THRESHOLD
+def squeezed_layer_differences():
+    """(model, relaxation, central differences) at the coarse reference case with the substrate
+    compressed to 0.06 of its thickness (in-plane Jacobian 0.06 < ε at every point, so the
+    orientation barrier acts in every substrate cell), the liquid moved down with it, plus a random
+    displacement; the barrier on (the default)."""
     from softdrop.solver.relax import Relaxation, Settings
 
     spec = CaseSpec.create("SG186", 0.85, 1.0, resolution="coarse")
@@ -159,6 +159,16 @@ def test_orientation_barrier_derivatives_match_finite_differences():
 
     fd = central_differences(model, relaxation, state=1e-5, direction=1.0, eps=1e-7, seed=1, pressure=30.0,
                              base=squeezed)
+    return model, relaxation, fd
+
+
+def test_orientation_barrier_derivatives_match_finite_differences():
+    """The same at a state where the orientation barrier (softdrop.solver.model) acts in every
+    substrate cell: the substrate compressed to 0.06 of its thickness (in-plane Jacobian 0.06 < 0.1
+    at every point), the liquid moved down with it, plus a random displacement."""
+    from softdrop.solver.model import ORIENTATION_BARRIER_THRESHOLD
+
+    model, relaxation, fd = squeezed_layer_differences()
     barrier = model._assemble(model.barrier_energy)
     assert 0.06 < ORIENTATION_BARRIER_THRESHOLD and barrier > 1e3  # fJ: active everywhere (measured 2.3e5 fJ)
     assert relaxation.barrier_engaged()  # so its force and Hessian are assembled (the matrix error above)
@@ -173,19 +183,9 @@ def test_the_newton_matrix_is_symmetric_and_its_ldlt_direction_is_the_lu_one():
     the dissipation metric at τ = 0.3), the matrix is symmetric to round-off, and the bordered
     Newton direction from LDLᵀ is the one from LU (SuperLU_DIST)."""
     from softdrop.solver.linalg import LINEAR_SOLVERS, direct_solver
-    from softdrop.solver.relax import Relaxation, Settings
 
     assert LINEAR_SOLVERS["mumps"]["pc_type"] == "cholesky"
-    spec = CaseSpec.create("SG186", 0.85, 1.0, resolution="coarse")
-    md = create_mesh(MPI.COMM_WORLD, spec.geometry, spec.resolution)
-    model = DropletModel(md, spec.geometry, Parameters.create(spec.G, spec.tensions))
-    relaxation = Relaxation(model, Settings(quiet=True))
-    H = spec.geometry.H
-
-    def squeezed(points):
-        return np.column_stack([np.zeros(len(points)), -0.94 * np.minimum(points[:, 1], H)])
-
-    central_differences(model, relaxation, state=1e-5, direction=1.0, eps=1e-7, seed=1, pressure=30.0, base=squeezed)
+    _, relaxation, _ = squeezed_layer_differences()
     assert relaxation.barrier_engaged()
     rhs = relaxation.assemble_gradient().copy()
     rhs.scale(-1.0)

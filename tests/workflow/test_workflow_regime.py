@@ -105,7 +105,7 @@ def test_the_thin_layer_corner_converges_down_the_continuation_and_squeezes_the_
     assert float(soft["R_over_ell"]) == pytest.approx(10**-1.5, rel=1e-5)
     assert (stiff["warm_start"].values == 0).all() and (soft["warm_start"].values == 1).all()
     assert (ds["converged"].values == 1).all() and (ds["min_orientation"].values > 0).all()
-    assert (ds["energy_barrier"].values < 1e-2).all()  # fJ, against ≈ 450 fJ: measured ≤ 8.8e-4
+    assert (ds["energy_barrier"].values < 1e-2).all()  # fJ, against ≈ 170 fJ of energy: measured ≤ 8.8e-4
     for case in (stiff, soft):
         assert str(case["fit_status"].values) == "ok", str(case["fit_message"].values)
         assert float(case["opt_converged"]) == 1 and float(case["opt_min_orientation"]) > 0
@@ -115,6 +115,7 @@ def test_the_thin_layer_corner_converges_down_the_continuation_and_squeezes_the_
     assert float(soft["opt_contact_angle"]) < float(stiff["opt_contact_angle"]) - 3.0
     for case, theta_default in ((stiff, 40.76), (soft, 35.39)):
         assert abs(float(case["opt_contact_angle"]) - theta_default) < 3.0
-    film = {G: float(case["opt_far_field_z"] - case["opt_indentation"]) for G, case in (("stiff", stiff), ("soft", soft))}
+    H = float(ds["H"])  # µm (squeezed to a scalar coordinate)
+    film_stiff, film_soft = (float(case["opt_far_field_z"] - case["opt_indentation"]) for case in (stiff, soft))
     # the liquid–substrate interface on the axis above the wafer (z = 0), measured 68 and 19 nm
-    assert 0 < film["soft"] < 0.1 * 0.3 < film["stiff"]
+    assert 0 < film_soft < 0.1 * H < film_stiff

@@ -89,7 +89,10 @@ def test_with_the_orientation_barrier_the_squeezed_layer_converges_fold_free():
     """R/ℓ = 1e-2, H = 0.3 R (coarse, hybrid): p < K throughout, but the layer under the droplet
     is squeezed into a film. Measured without the barrier: `max_steps` (400) with a cell folded
     between its quadrature points (min_orientation −15.3, and the status names the option); with it: converged, 107 Newton
-    iterations, min_orientation 0.049, energy_barrier 0.0078 fJ."""
+    iterations, min_orientation 0.049, energy_barrier 0.0078 fJ. On the axis the film is 0.010 H thick
+    and stretched equibiaxially by 8.4 = 0.82 (p/G)^½: an incompressible neo-Hookean film that carries
+    p with no radial stress has σ_zz = G (λ⁻⁴ − λ²) = −p, λ ≈ (p/G)^½ (at `default` 0.023 H and 0.82;
+    docs/numerics.md, "The film on the axis")."""
     t = materials.case_tensions("SG186", 0.0)
     volume = cap_volume(1.0, math.tan(math.radians(t.young_angle) / 2))
     case = dict(G=1e-2 * t.gamma_al, H=0.3, resolution="coarse", max_steps=400)
@@ -103,6 +106,10 @@ def test_with_the_orientation_barrier_the_squeezed_layer_converges_fold_free():
     assert float(ds.min_orientation) > 0
     assert abs(float(ds.volume_error)) <= 1e-12
     assert 0 <= float(ds.energy_barrier) < 0.1  # fJ, against a stationary energy of 447 fJ
+    axis = int(abs(ds.ls_R0.values).argmin())  # the liquid–substrate interface on the axis
+    assert 0 < float(ds.ls_z[axis]) < 0.05 * float(ds.H)  # a film between the droplet and the wafer
+    stretch = math.sqrt(float(ds.ls_stretch[axis]))  # its radial = hoop stretch there
+    assert 0.6 < stretch / math.sqrt(float(ds.pressure) / float(ds.G)) < 1.2
     # the energy with the barrier never increases along the accepted states (the acceptance rule's round-off)
     assert (ds.history_energy.diff("step") <= 2e-11).all()
     assert ds.attrs["orientation_barrier"] == 1 and without_ds.attrs["orientation_barrier"] == 0  # provenance

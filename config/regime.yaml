@@ -102,10 +102,11 @@ studies:
     blocks:
       # r_x* = 0.50–0.53 R on H/R = 0.3 at R/ℓ = 0.1 (study regime), r_x* ≥ 0.82 R on the thin
       # H/R = 0.05; below R/ℓ = 0.03 the energy on both layers rises with r_x from 0.4 R and 0.7 R
-      # (first run of this study), hence the grids' lower points
+      # (first run of this study), and on H/R = 0.3 r_x* falls to 0.31 R at R/ℓ = 0.032 and below
+      # 0.28 R further down (the run at e3529a8), hence the grids' lower points
       - H: [0.3]
         G: [18.8, 5.94508, 1.88, 1.0572, 0.594508, 0.334317, 0.188, 0.10572, 0.0594508]
-        rx: {relative: [0.28, 0.34, 0.4, 0.46, 0.52, 0.58, 0.64, 0.7]}
+        rx: {relative: [0.16, 0.22, 0.28, 0.34, 0.4, 0.46, 0.52, 0.58, 0.64, 0.7]}
       - H: [0.05]
         G: [18.8, 5.94508, 1.88, 1.0572, 0.594508, 0.334317, 0.188, 0.10572, 0.0594508]
         rx: {relative: [0.46, 0.52, 0.58, 0.64, 0.7, 0.76, 0.82, 0.88, 0.94, 1.0]}

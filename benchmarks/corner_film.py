@@ -26,8 +26,8 @@ import numpy as np
 
 def axis_film(ds) -> dict[str, float]:
     """The film on the axis of one relaxation Dataset: h₀ (µm, the liquid–substrate interface's
-    height on the axis, ``ls_z`` at ``ls_R0`` = 0), a₀ (its area stretch there, ``ls_stretch``) and
-    the pressure ratio p/G."""
+    height on the axis, ``ls_z`` at ``ls_R0`` = 0), a₀ (its area stretch there, ``ls_stretch``), the
+    pressure ratio p/G, and the case's G (kPa), H, r_x (µm) and ϑ_s (°)."""
     G = float(ds["G"])  # the case parameters are scalar coordinates of a relaxation file
     axis = int(np.abs(ds["ls_R0"].values).argmin())
     return {

@@ -110,7 +110,7 @@ def test_the_thin_layer_corner_converges_down_the_continuation_and_squeezes_the_
         assert str(case["fit_status"].values) == "ok", str(case["fit_message"].values)
         assert float(case["opt_converged"]) == 1 and float(case["opt_min_orientation"]) > 0
     # measured at coarse: r_x* 0.477 -> 0.308 R, θ_app 39.38 -> 33.13°, ind/R 0.243 -> 0.307; study
-    # regime_corner at default: 0.491 -> 0.306 R, 40.76 -> 35.39°, 0.227 -> 0.278 (docs/regime-map.md)
+    # regime_corner at default: 0.491 -> 0.309 R, 40.76 -> 35.39°, 0.227 -> 0.278 (docs/regime-map.md)
     assert float(soft["opt_rx"]) < float(stiff["opt_rx"]) - 0.1
     assert float(soft["opt_contact_angle"]) < float(stiff["opt_contact_angle"]) - 3.0
     for case, theta_default in ((stiff, 40.76), (soft, 35.39)):

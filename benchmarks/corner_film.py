@@ -26,8 +26,9 @@ import numpy as np
 
 def axis_film(ds) -> dict[str, float]:
     """The film on the axis of one relaxation Dataset: h₀ (µm, the liquid–substrate interface's
-    height on the axis, ``ls_z`` at ``ls_R0`` = 0), a₀ (its area stretch there, ``ls_stretch``), the
-    pressure ratio p/G, and the case's G (kPa), H, r_x (µm) and ϑ_s (°)."""
+    height on the axis above the wafer, ``far_field_z − indentation``), a₀ (that interface's area
+    stretch there, ``ls_stretch`` at ``ls_R0`` = 0), the pressure ratio p/G, and the case's G (kPa),
+    H, r_x (µm) and ϑ_s (°)."""
     G = float(ds["G"])  # the case parameters are scalar coordinates of a relaxation file
     axis = int(np.abs(ds["ls_R0"].values).argmin())
     return {
@@ -36,7 +37,7 @@ def axis_film(ds) -> dict[str, float]:
         "rx": float(ds["rx"]),
         "theta_s": float(ds["theta_s"]),
         "p_over_G": float(ds["pressure"]) / G,
-        "h0": float(ds["ls_z"][axis]),
+        "h0": float(ds["far_field_z"] - ds["indentation"]),
         "a0": float(ds["ls_stretch"][axis]),
     }
 
@@ -60,7 +61,7 @@ def main(argv=None):
     for f in sorted(rows, key=lambda f: (f["theta_s"], f["H"], -f["G"], f["rx"])):
         print(f"{f['G']:10.4g} {f['H']:6.3g} {f['rx']:7.4g} {f['theta_s']:6.3g} {f['status']:>10} {f['newton']:6d} {f['pressure']:7.3f} "
               f"{f['p_over_G']:8.1f} {math.sqrt(f['p_over_G']):8.2f} {f['h0']:9.3g} {f['h0'] / f['H']:8.4f} "
-              f"{math.sqrt(max(f['a0'], 0.0)):7.2f} {1 / f['a0']:8.4f} {f['barrier']:10.2g} {f['orientation']:10.3f}")
+              f"{math.sqrt(f['a0']):7.2f} {1 / f['a0']:8.4f} {f['barrier']:10.2g} {f['orientation']:10.3f}")
 
 
 if __name__ == "__main__":

@@ -3,7 +3,7 @@
 #   snakemake --profile workflow/profiles/slurm   --configfile config/regime.yaml                       # on a cluster
 #   snakemake --profile workflow/profiles/default --configfile config/regime.yaml --config "run=[regime_small]"  # coarse, minutes
 #   snakemake --profile workflow/profiles/default --configfile config/regime.yaml --config "run=[regime_coarse]" # docs/regime-map.md
-#   snakemake --profile workflow/profiles/default --configfile config/regime.yaml --config "run=[regime_corner]" # the thin-layer corner, 52 min
+#   snakemake --profile workflow/profiles/default --configfile config/regime.yaml --config "run=[regime_corner]" # the thin-layer corner, 69 min
 # This file replaces config/config.yaml (it is not merged into it). Keys: config/README.md.
 #
 # R/ℓ is swept through G at a fixed droplet: V = 0.85738 µm³ is the rigid cap of base radius

@@ -106,9 +106,10 @@ def test_with_the_orientation_barrier_the_squeezed_layer_converges_fold_free():
     assert float(ds.min_orientation) > 0
     assert abs(float(ds.volume_error)) <= 1e-12
     assert 0 <= float(ds.energy_barrier) < 0.1  # fJ, against a stationary energy of 447 fJ
-    axis = int(abs(ds.ls_R0.values).argmin())  # the liquid–substrate interface on the axis
-    assert 0 < float(ds.ls_z[axis]) < 0.05 * float(ds.H)  # a film between the droplet and the wafer
-    stretch = math.sqrt(float(ds.ls_stretch[axis]))  # its radial = hoop stretch there
+    film = float(ds.far_field_z - ds.indentation)  # the liquid–substrate interface on the axis above the wafer
+    assert 0 < film < 0.05 * float(ds.H)  # a film between the droplet and the wafer
+    axis = int(abs(ds.ls_R0.values).argmin())
+    stretch = math.sqrt(float(ds.ls_stretch[axis]))  # that interface's radial = hoop stretch on the axis
     assert 0.6 < stretch / math.sqrt(float(ds.pressure) / float(ds.G)) < 1.2
     # the energy with the barrier never increases along the accepted states (the acceptance rule's round-off)
     assert (ds.history_energy.diff("step") <= 2e-11).all()

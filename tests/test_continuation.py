@@ -131,18 +131,19 @@ def test_warm_start_falls_back_and_refuses_clearly(neighbour, tmp_path):
 
 
 def test_a_deferred_barrier_comes_back_on_once_the_flow_has_unfolded_the_start(neighbour):
-    """Carried from r_x = 0.5 to 0.56 µm, the fallback's start is folded at the barrier's points and
-    flows without the barrier (Relaxation.barrier_deferred_at_start); once every barrier point is at
-    q ≥ ε the barrier comes back on, adding no energy, and the relaxation ends with it on in the
-    far-field start's stationary state. Measured: on after 13 of 35 steps, converged in 35 Newton
-    iterations; the far-field start takes 87."""
+    """Carried from r_x = 0.5 to 0.56 µm at the same reference points of the new mesh (the transfer
+    the optimum's fallback uses where its neighbour's moved mesh cannot serve), the start is folded
+    at the barrier's points and flows without the barrier (Relaxation.barrier_deferred_at_start);
+    once every barrier point is at q ≥ ε the barrier comes back on, adding no energy, and the
+    relaxation ends with it on in the far-field start's stationary state. Measured: on after 13 of
+    35 steps, converged in 35 Newton iterations; the far-field start takes 87."""
     from softdrop.solver.case import CaseSpec, run_case
-    from softdrop.solver.warmstart import relax_with_fallback
+    from softdrop.solver.warmstart import read_state, relax_warm, set_displacement
 
     spec = CaseSpec.create(**{**CASE, "G": G_STIFF, "rx": 0.56})
-    capped = CaseSpec.create(**{**CASE, "G": G_STIFF, "rx": 0.56, "max_steps": 1})
-    ds, model, result = relax_with_fallback(spec, neighbour, lambda: run_case(capped, quiet=True), quiet=True)
-    assert result.converged, result.status
+    state, _ = read_state(neighbour)
+    ds, model, result = relax_warm(spec, lambda m: set_displacement(m, state), quiet=True)
+    assert result.converged and int(ds["n_newton_wasted"]) == 0, result.status
     assert 0 < result.barrier_deferred_steps < len(result.accepted)  # deferred, then on again
     assert model.barrier_active and float(ds.min_orientation) > 0
     assert (ds.history_energy.diff("step") <= 2e-11).all()  # switching it on is no jump in the energy
@@ -152,19 +153,58 @@ def test_a_deferred_barrier_comes_back_on_once_the_flow_has_unfolded_the_start(n
     assert abs(float(ds.volume_error)) < 1e-12
 
 
-def test_an_optimum_that_does_not_converge_falls_back_on_the_grid_point_below(neighbour, tmp_path):
+def test_the_neighbours_moved_mesh_carries_its_deformed_configuration_exactly(neighbour):
+    """The optimum's fallback mesh (warmstart.transported_mesh): the neighbour's mesh at r_x = 0.5 µm
+    with its contact point moved to 0.56 µm. Started from the neighbour's state (set_transported),
+    the deformed mesh is the neighbour's: every interface energy γ_ij |Γ_ij| and the liquid volume
+    are the neighbour's to round-off, no cell is folded (the transfer interpolates nothing), the
+    substrate keeps its wafer, axis and wall, and the new contact point is at r_x = 0.56 µm in the
+    reference. A move that would distort cells by more than TRANSPORT_MAX_AREA_CHANGE is refused."""
+    from softdrop.solver.case import CaseSpec
+    from softdrop.solver.model import DropletModel, Parameters
+    from softdrop.solver.relax import Relaxation, Settings
+    from softdrop.solver.mesh import GAMMA_AL, GAMMA_LS
+    from softdrop.solver.warmstart import read_state, set_transported, transported_mesh
+
+    spec = CaseSpec.create(**{**CASE, "G": G_STIFF, "rx": 0.56})
+    state, _ = read_state(neighbour)
+    messages = []
+    mesh_data, points, description = transported_mesh(spec, neighbour, state, messages.append)
+    assert "contact point moved to r_x = 0.56" in description and "moved by +0.06" in messages[-1]
+    model = DropletModel(mesh_data, spec.geometry, Parameters.create(spec.G, spec.tensions))
+    set_transported(model, state, points)
+    with xr.open_dataset(neighbour) as old:
+        parts = model.energy_parts()
+        for key in ("as", "al", "ls"):  # the same deformed interfaces
+            assert parts[key] == pytest.approx(float(old[f"energy_{key}"]), rel=1e-12, abs=1e-9)
+    assert abs(model.liquid_strain()) < 1e-12  # the same deformed liquid, the reference volume exact
+    assert Relaxation(model, Settings(quiet=True)).min_orientation(between=True) > 0
+    # the reference contact point: where Γ_al meets Γ_ls
+    facets = model.facet_tags
+    x = model.mesh.geometry.x
+    from dolfinx.mesh import entities_to_geometry
+    tip = [set(map(tuple, np.round(x[entities_to_geometry(model.mesh, 1, facets.find(m))].reshape(-1, 3)[:, :2], 12)))
+           for m in (GAMMA_AL, GAMMA_LS)]
+    (r_tip, z_tip), = tip[0] & tip[1]
+    assert r_tip == pytest.approx(0.56, abs=1e-12) and z_tip == pytest.approx(CASE["H"], abs=1e-12)
+    # too far for the support (0.8 min(r_x, H, L − r_x) = 0.4 µm): refused, with the reason
+    far = CaseSpec.create(**{**CASE, "G": G_STIFF, "rx": 0.9})
+    assert transported_mesh(far, neighbour, state, messages.append) is None
+    assert "would change a cell's area" in messages[-1]
+
+
+def test_an_optimum_that_does_not_converge_falls_back_on_its_neighbours_moved_mesh(neighbour, tmp_path):
     """``softdrop relax --fallback-start``: a relaxation at r_x* whose first attempt does not converge
-    relaxes again from the grid relaxation at the largest r_x below it (the old ridge then lies under
-    the new liquid, softdrop.study.config.Case.optimum_fallback) and reaches the far-field start's
+    relaxes again from the grid relaxation nearest to it (softdrop.study.config.Case.optimum_fallback),
+    on that relaxation's mesh with its contact point moved to r_x*, and reaches the far-field start's
     stationary state, with the first attempt's iterations reported; a state of another V, H or L is
     refused before any relaxation, and a converged first attempt is returned as it is.
 
-    The carried state folds cells near its old ridge (measured: smallest barrier factor −1.71). With
-    the orientation barrier (the default) such a start flows without the barrier until every barrier
-    point is at q ≥ ε, where switching it on adds no energy (Relaxation.barrier_deferred_at_start);
-    before, the barrier's quadratic continuation took that start to a pressure of 9.75e4 kPa and
-    failed. Measured: converged in 34 Newton iterations, the barrier deferred to the end (the
-    stationary state has a point at q = 0.0997), 3.5e-5 fJ from the far-field start's state (86)."""
+    The start is the neighbour's deformed configuration, fold-free (before, the state taken at the
+    same reference points of the r_x* mesh folded the cells of its old ridge, smallest barrier factor
+    −1.71, and took 35 Newton iterations with the barrier deferred). Measured: 22 Newton iterations
+    against 86 from the far field, to 5.9e-4 fJ below its energy (the neighbour's mesh is another
+    mesh of the domain: its sizes are those of r_x = 0.5 µm)."""
     from softdrop.solver.case import CaseSpec, run_case
     from softdrop.solver.fields import write_outputs
     from softdrop.solver.warmstart import relax_with_fallback
@@ -180,17 +220,15 @@ def test_an_optimum_that_does_not_converge_falls_back_on_the_grid_point_below(ne
     fallback_ds, _, fallback = relax_with_fallback(spec, neighbour, first, quiet=True)  # the state at r_x = 0.5 µm
     assert fallback.converged and int(fallback_ds["warm_start"]) == 1
     assert int(fallback_ds["n_newton_wasted"]) == first()[2].n_newton > 0
-    assert fallback.n_newton < cold.n_newton  # measured: 34 against 86 from the far field
-    assert fallback.barrier_deferred_steps > 0  # the carried start was folded at the barrier's points
-    assert float(fallback_ds.min_orientation) > 0  # the flow unfolded it
+    assert "contact point moved to r_x = 0.53" in fallback_ds.attrs["mesh_file"]
+    assert fallback.n_newton < cold.n_newton
+    assert fallback.barrier_deferred_steps == 0  # the carried start is not folded
+    assert float(fallback_ds.min_orientation) > 0
     assert (fallback_ds.history_energy.diff("step") <= 2e-11).all()  # one functional along the flow: no jump
-    # the same stationary state (measured: to 3.5e-5 fJ; the tolerance admits a neighbouring discrete state,
-    # 4.9e-4 fJ apart in the continuation test above)
+    # the same stationary state up to the difference of two meshes of the same domain (coarse)
     assert float(fallback_ds.energy) == pytest.approx(float(cold_ds.energy), abs=2e-3)
     assert float(fallback_ds.indentation) == pytest.approx(float(cold_ds.indentation), abs=2e-3)
-    # the contact line of r_x*, not of the carried 0.5 µm (measured: 8.6e-5 µm apart, since the far-field
-    # state ends with the barrier on and this one with it still deferred)
-    assert float(fallback_ds.tpcl_r) == pytest.approx(float(cold_ds.tpcl_r), abs=1e-3)
+    assert float(fallback_ds.tpcl_r) == pytest.approx(float(cold_ds.tpcl_r), abs=1e-3)  # the contact line of r_x*
     assert abs(float(fallback_ds.volume_error)) < 1e-12
     # a converged first attempt is the result
     same_ds, _, same = relax_with_fallback(spec, neighbour, lambda: (cold_ds, None, cold), quiet=True)

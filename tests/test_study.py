@@ -297,9 +297,10 @@ def test_continuation_in_G_chains_the_cases_that_differ_only_in_G():
     assert source("1", "0.5", "0.9") == ("1", "2") and source("1", "2", "0.8") is None  # its own chain (H, L)
     assert cases[("1", "2")].values["L"] == "3"
     assert all(c.saves_state for c in st.cases)  # a softer case or the case's optimum may start from each
-    # the optimum at r_x* falls back on the grid point just below it, on none below the grid
-    assert cases[("5", "1")].optimum_fallback(0.79) == "0.7" and cases[("5", "1")].optimum_fallback(0.8) == "0.8"
-    assert cases[("5", "20")].optimum_fallback(0.75) is None
+    # the optimum at r_x* falls back on the grid point nearest to it (the one below on a tie)
+    assert cases[("5", "1")].optimum_fallback(0.74) == "0.7" and cases[("5", "1")].optimum_fallback(0.76) == "0.8"
+    assert cases[("5", "1")].optimum_fallback(0.75) == "0.7" and cases[("5", "1")].optimum_fallback(0.8) == "0.8"
+    assert cases[("5", "20")].optimum_fallback(0.75) == "0.8"
     cfg["studies"]["s"].pop("continuation")  # the default: every relaxation from the far field
     assert all(not c.warm_start_from and not c.saves_state and c.optimum_fallback(0.85) is None
                for c in validate(cfg)["s"].cases)

@@ -128,10 +128,13 @@ class CaseSpec:
         }
 
 
-def run_case(spec: CaseSpec, comm=None, msh=None, quiet: bool = False, initial_guess=None):
+def run_case(spec: CaseSpec, comm=None, msh=None, quiet: bool = False, initial_guess=None, mesh_data=None):
     """Relax one case; returns (Dataset, model, RelaxationResult). ``initial_guess(model)``, if
     given, sets the start instead of the far-field state (a warm start, softdrop.solver.warmstart).
-    The outputs are written by :func:`softdrop.solver.fields.write_outputs`."""
+    ``mesh_data``, if given, is the mesh of the case's reference domain instead of the one meshed
+    from ``spec`` or read from ``msh`` (the optimum's fallback on its neighbour's moved mesh,
+    softdrop.solver.warmstart.transported_mesh). The outputs are written by
+    :func:`softdrop.solver.fields.write_outputs`."""
     import dolfinx_solver  # noqa: F401  (must precede dolfinx / petsc4py)
     import dolfinx
     from mpi4py import MPI
@@ -146,7 +149,8 @@ def run_case(spec: CaseSpec, comm=None, msh=None, quiet: bool = False, initial_g
 
     comm = MPI.COMM_WORLD if comm is None else comm
     t0 = time.perf_counter()
-    mesh_data = create_mesh(comm, spec.geometry, spec.resolution, msh=msh, refinement=spec.softening)
+    if mesh_data is None:
+        mesh_data = create_mesh(comm, spec.geometry, spec.resolution, msh=msh, refinement=spec.softening)
     params = Parameters.create(spec.G, spec.tensions, K=spec.K, energy=spec.energy, softening=spec.softening,
                                surface=spec.surface)
     res = spec.resolution

@@ -20,6 +20,12 @@ in the netCDF group :data:`STATE_GROUP` of its file; another relaxation of the s
 geometry evaluates it at its own nodes (:func:`set_displacement`: exact for every P2 field of the old
 mesh, any number of ranks on either side) and relaxes from there (:func:`relax_from_state`).
 Measurements: docs/numerics.md, "Continuation in G"; tests/test_continuation.py.
+
+Across r_x (the optimum's fallback, :func:`relax_with_fallback`): the neighbour's own mesh, its
+contact point moved to the new r_x by a smooth radial field that is rigid around the contact point
+(:func:`transported_mesh`), carries the neighbour's deformed configuration exactly
+(:func:`set_transported`). A state taken at the same reference points of another mesh folds the
+cells of its old ridge and of a squeezed film (docs/numerics.md, "A fallback for the optimum").
 """
 
 from __future__ import annotations
@@ -209,13 +215,20 @@ FALLBACK_GEOMETRY = ("volume", "H", "L")
 def relax_with_fallback(spec, path, relax, msh=None, quiet: bool = False):
     """``relax()`` (run_case's triple), and if that does not converge, a second relaxation from
     the state in relaxation file ``path``: a converged relaxation of the same V, H and L at
-    another r_x, taken at the same reference points (its ridge then lies |Δr_x| from the new
-    contact point, which the relaxation moves). Used for the optimum at r_x*, whose far-field
-    start is fragile on soft substrates, with the case's grid relaxation just below r_x*
-    (docs/numerics.md, "A fallback for the optimum"). The first attempt's Newton iterations are
-    the result's ``n_newton_wasted``, and ``warm_start`` is 1. A fallback that does not converge
-    either is returned as it ended. Raises ValueError when ``path`` holds another V, H or L (before
-    any relaxation); a file that is no relaxation or holds no state only loses the fallback (a
+    another r_x. Used for the optimum at r_x*, whose far-field start is fragile on soft
+    substrates, with the case's grid relaxation nearest to r_x* (docs/numerics.md, "A fallback for
+    the optimum").
+
+    The second relaxation runs on the neighbour's own mesh with its contact point moved to r_x*
+    (:func:`transported_mesh`) and starts from the neighbour's deformed configuration exactly
+    (:func:`set_transported`): nothing of the state is interpolated, so a start with cells folded
+    by the transfer cannot occur. Where that mesh cannot be used (it is not reproduced node for
+    node, or the move would change a cell's area by more than :data:`TRANSPORT_MAX_AREA_CHANGE`)
+    the state is taken at the same reference points of the case's own mesh instead, its ridge then
+    |Δr_x| from the new contact point. The first attempt's Newton iterations are the result's
+    ``n_newton_wasted``, and ``warm_start`` is 1. A fallback that does not converge either is
+    returned as it ended. Raises ValueError when ``path`` holds another V, H or L (before any
+    relaxation); a file that is no relaxation or holds no state only loses the fallback (a
     warning), since the first attempt does not need it."""
     log = _log(quiet)
     try:
@@ -229,9 +242,107 @@ def relax_with_fallback(spec, path, relax, msh=None, quiet: bool = False):
     wasted = result.n_newton + int(ds["n_newton_wasted"])
     log(f"fallback: {result.status} after {result.n_newton} Newton iterations; relaxing from {path} "
         f"(r_x = {attrs['rx']} µm, pressure {state.pressure:.4g} kPa)")
-    ds, model, result = _run_warm(spec, lambda m: set_displacement(m, state), msh=msh, quiet=quiet)
+    moved = transported_mesh(spec, path, state, log)
+    if moved is None:
+        ds, model, result = _run_warm(spec, lambda m: set_displacement(m, state), msh=msh, quiet=quiet)
+    else:
+        mesh_data, points, description = moved
+        ds, model, result = _run_warm(spec, lambda m: set_transported(m, state, points), mesh_data=mesh_data,
+                                      quiet=quiet)
+        ds.attrs["mesh_file"] = description
     ds["n_newton_wasted"] = ds["n_newton_wasted"].copy(data=np.int32(wasted))
     return ds, model, result
+
+
+#: support of the contact point's move (:func:`transported_mesh`): ρ₂ = TRANSPORT_SUPPORT ·
+#: min(r_x, H, L − r_x) of the neighbour, so that the axis, the wafer and the wall stay in place
+TRANSPORT_SUPPORT = 0.8
+#: a move that changes the area of a reference cell by more than this factor is not used
+TRANSPORT_MAX_AREA_CHANGE = 4.0
+
+
+def transported_mesh(spec, path, state: NodalState, log):
+    """The mesh of the neighbour relaxation in file ``path`` with its contact point moved to
+    ``spec``'s r_x, and the P2 nodes before the move: (mesh data, reference points, description),
+    or None (logged) where it cannot serve. Collective.
+
+    The neighbour's mesh is its mesh file if that still exists, else meshed again from its stored
+    geometry and sizes; it must hold the state's P2 nodes exactly. Its nodes move radially by
+    δ ψ(ρ) e_r, δ = r_x − r_x', with ψ the profile of the contact line's configurational force
+    (softdrop.solver.shape_derivative: 1 within ρ₂/4 of the old contact point, C¹ to 0 at ρ₂ =
+    :data:`TRANSPORT_SUPPORT`·min(r_x', H, L − r_x')): the contact point and the refined cells
+    around it move rigidly, the axis, the wafer and the wall do not, and Γ_as, Γ_ls stay at z = H.
+    The liquid is then scaled vertically to the exact volume (softdrop.solver.mesh.
+    correct_liquid_volume): the liquid's reference shape carries no energy. The result is a mesh
+    of ``spec``'s reference domain up to that shape."""
+    import xarray as xr
+    from mpi4py import MPI
+    from pathlib import Path
+
+    from softdrop.solver.mesh import Geometry, Resolution, correct_liquid_volume, create_mesh
+    from softdrop.solver.shape_derivative import SUPPORT_INNER, velocity_profile
+
+    if spec.softening.active:  # a softening profile is attached to the contact point: it would move with it
+        log("fallback: a softened substrate keeps its mesh; the state is taken at the same reference points")
+        return None
+    with xr.open_dataset(path) as neighbour:
+        attrs = dict(neighbour.attrs)
+        rx_old = float(neighbour["rx"])
+    g = spec.geometry
+    source = Geometry.create(g.volume, rx_old, g.H, g.L, g.shape)
+    mesh_file = attrs.get("mesh_file", "none")
+    comm = MPI.COMM_WORLD
+    if mesh_file != "none" and Path(mesh_file).is_file():
+        data = create_mesh(comm, source, msh=mesh_file, refinement=spec.softening)
+    else:
+        mesh_file = "meshed again"
+        sizes = {key: float(attrs[f"mesh_{key}"]) for key in ("h_min", "growth", "h_interface", "h_far", "h_ridge")}
+        data = create_mesh(comm, source, Resolution(name=attrs.get("resolution", "custom"), **sizes),
+                           refinement=spec.softening)
+    mesh = data.mesh
+    points = fem.functionspace(mesh, ("Lagrange", 2, (2,))).tabulate_dof_coordinates()[:, :2]
+    from scipy.spatial import cKDTree
+
+    distance = cKDTree(state.nodes).query(points)[0] if len(points) else np.zeros(0)
+    if comm.allreduce(float(distance.max(initial=0.0)), op=MPI.MAX) > 1e-9 * g.rx:
+        log(f"fallback: the mesh of {path} ({mesh_file}) does not hold its state's nodes; "
+            "the state is taken at the same reference points of this case's mesh")
+        return None
+    x = mesh.geometry.x
+    cells = mesh.geometry.dofmaps[0]
+    before = _signed_areas(x, cells)
+    rho2 = TRANSPORT_SUPPORT * min(source.rx, source.H, source.L - source.rx)
+    delta = g.rx - source.rx
+    x[:, 0] += delta * velocity_profile(np.hypot(x[:, 0] - source.rx, x[:, 1] - source.H), SUPPORT_INNER * rho2, rho2)
+    change = _signed_areas(x, cells) / before
+    worst = comm.allreduce(float(np.max(np.maximum(change, 1 / np.maximum(change, 1e-300)), initial=1.0)), op=MPI.MAX)
+    if worst > TRANSPORT_MAX_AREA_CHANGE:
+        log(f"fallback: moving the contact point of {path} by {delta:+.4g} µm would change a cell's area by "
+            f"{worst:.3g} (at most {TRANSPORT_MAX_AREA_CHANGE:g}); the state is taken at the same reference "
+            "points of this case's mesh")
+        return None
+    correct_liquid_volume(mesh, data.cell_tags, g)
+    log(f"fallback: on the mesh of {path} with its contact point moved by {delta:+.4g} µm "
+        f"(support {rho2:.4g} µm, cell areas changed by at most {worst:.3g})")
+    return data, points, f"{mesh_file} of r_x = {rx_old:g}, contact point moved to r_x = {g.rx:g}"
+
+
+def _signed_areas(x, cells) -> np.ndarray:
+    p = x[cells][:, :3, :2]
+    return 0.5 * ((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1]) - (p[:, 2, 0] - p[:, 0, 0]) * (p[:, 1, 1] - p[:, 0, 1]))
+
+
+def set_transported(model, state: NodalState, points: np.ndarray) -> None:
+    """Start ``model`` (on the moved mesh of :func:`transported_mesh`) from ``state``'s deformed
+    configuration: every P2 node X' of the moved mesh, at ``points`` X before the move, goes to
+    χ'(X) = X + u'(X), i.e. u(X') = u'(X) + X − X'. The deformed mesh is the neighbour's, so the
+    volume, every interface and the orientation of every cell are the neighbour's."""
+    moved = model.V.tabulate_dof_coordinates()[:, :2]
+    model.u.x.array[:] = (state.evaluate(points) + points - moved).reshape(-1)
+    for bc in model.bcs:
+        bc.set(model.u.x.array)  # the homogeneous Dirichlet values, exactly (the move keeps them)
+    model.u.x.scatter_forward()
+    model.pressure_guess = state.pressure
 
 
 class MissingState(ValueError):
@@ -285,7 +396,7 @@ def relax_warm(spec, start, *, msh=None, quiet: bool = False, log=None):
     return ds, model, result
 
 
-def _run_warm(spec, start, *, msh=None, quiet: bool = False):
+def _run_warm(spec, start, *, msh=None, quiet: bool = False, mesh_data=None):
     """``run_case(spec)`` from the state ``start(model)`` sets, with τ₀ = :data:`WARM_TAU_INITIAL`
     (run_case then skips the stiff start)."""
     import dataclasses
@@ -293,7 +404,7 @@ def _run_warm(spec, start, *, msh=None, quiet: bool = False):
     from softdrop.solver.case import run_case
 
     warm = dataclasses.replace(spec, settings={**spec.settings, "tau_initial": WARM_TAU_INITIAL})
-    return run_case(warm, msh=msh, quiet=quiet, initial_guess=start)
+    return run_case(warm, msh=msh, quiet=quiet, initial_guess=start, mesh_data=mesh_data)
 
 
 def _log(quiet):

@@ -153,12 +153,14 @@ class Case:
 
     def optimum_fallback(self, rx_opt: float) -> str | None:
         """The grid point (text) whose relaxation the optimum at ``rx_opt`` (µm) starts from if
-        its far-field start does not converge (``softdrop relax --fallback-start``): the largest
-        r_x ≤ r_x*, under a continuation (whose relaxations store their state), else None. From
-        below, the old ridge lies under the liquid; from above it lies on the free surface and
-        folds cells there (docs/numerics.md, "A fallback for the optimum")."""
-        below = [rx for rx in self.rx if float(rx) <= rx_opt] if self.saves_state else []
-        return max(below, key=float) if below else None
+        its far-field start does not converge (``softdrop relax --fallback-start``): the grid r_x
+        nearest to r_x* (the one below on a tie), under a continuation (whose relaxations store
+        their state), else None. The fallback runs on that relaxation's mesh with its contact point
+        moved to r_x* (softdrop.solver.warmstart.transported_mesh), which the smallest move keeps
+        least distorted (docs/numerics.md, "A fallback for the optimum")."""
+        if not self.saves_state or not self.rx:
+            return None
+        return min(self.rx, key=lambda rx: (abs(float(rx) - rx_opt), float(rx)))
 
     @property
     def stem(self) -> str:

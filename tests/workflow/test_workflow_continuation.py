@@ -61,11 +61,11 @@ def test_the_softer_case_starts_from_the_stiffer_one(tmp_path):
     assert job_counts(rerun.stdout + rerun.stderr).get("relax") == 2  # the deleted one and the one it starts
 
 
-def test_the_optimum_of_a_continuation_study_falls_back_on_the_grid_point_below(tmp_path):
+def test_the_optimum_of_a_continuation_study_falls_back_on_the_nearest_grid_point(tmp_path):
     """Every grid relaxation of a continuation study stores its state, and the optimum at r_x* names
-    the grid relaxation at the largest r_x ≤ r_x* as its fallback (``softdrop relax --fallback-start``,
-    used only if the far-field start does not converge: tests/test_continuation.py). Here the far-field
-    start converges, so the optimum is the plain one."""
+    the grid relaxation nearest to r_x* as its fallback (``softdrop relax --fallback-start``, used only
+    if the far-field start does not converge, on that relaxation's moved mesh:
+    tests/test_continuation.py). Here the far-field start converges, so the optimum is the plain one."""
     import json
 
     cfg = write_config(tmp_path, {**TINY, "studies": {"tiny": {**TINY["studies"]["tiny"], "continuation": "G",
@@ -75,10 +75,10 @@ def test_the_optimum_of_a_continuation_study_falls_back_on_the_grid_point_below(
     fit = json.loads(fit_file.read_text())
     assert fit["status"] == "ok"
     grid = sorted((tmp_path / "results" / "tiny" / "relax").rglob("rx*.nc"), key=lambda p: float(p.stem[2:]))
-    below = max((p for p in grid if float(p.stem[2:]) <= fit["rx_opt"]), key=lambda p: float(p.stem[2:]))
+    nearest = min(grid, key=lambda p: (abs(float(p.stem[2:]) - fit["rx_opt"]), float(p.stem[2:])))
     optimum_cmd = next(line for line in (run.stdout + run.stderr).splitlines()
                        if "softdrop relax" in line and "--fallback-start" in line)
-    assert f"--fallback-start {below.relative_to(tmp_path)}" in optimum_cmd
+    assert f"--fallback-start {nearest.relative_to(tmp_path)}" in optimum_cmd
     for path in grid:
         with xr.open_dataset(path, group="state") as state:
             assert state.attrs["converged"] == 1

@@ -167,3 +167,47 @@ def test_state_saved_by_two_ranks_restarts_a_serial_relaxation_where_it_stopped(
         assert start == pytest.approx(float(par.energy), abs=1e-8)  # the gathered state is the parallel one
         assert end == pytest.approx(float(par.energy), abs=5e-9) and end <= start + 1e-9
         assert abs(float(restart.volume_error)) < 1e-12
+
+
+FALLBACK_SCRIPT = '''
+import json, sys
+import dolfinx_solver  # noqa: F401
+from mpi4py import MPI
+from softdrop.solver.case import CaseSpec, run_case
+from softdrop.solver.fields import write_outputs
+from softdrop.solver.warmstart import relax_with_fallback, saved_state
+case = dict(substrate="SG186", volume=0.85738, rx=0.5, H=5.0, G=0.188, resolution="coarse", max_steps=400)
+spec = CaseSpec.create(**case)
+ds, model, result = run_case(spec, quiet=True)
+write_outputs(ds, sys.argv[1], model, state=saved_state(spec, model, result))
+MPI.COMM_WORLD.barrier()
+target = CaseSpec.create(**{**case, "rx": 0.53})
+capped = CaseSpec.create(**{**case, "rx": 0.53, "max_steps": 3})
+ds, _, result = relax_with_fallback(target, sys.argv[1], lambda: run_case(capped, quiet=True), quiet=True)
+if MPI.COMM_WORLD.rank == 0:
+    print(json.dumps({"converged": result.converged, "energy": float(ds.energy), "mesh_file": ds.attrs["mesh_file"],
+                      "volume_error": float(ds.volume_error), "min_orientation": float(ds.min_orientation)}))
+'''
+
+
+def test_the_optimums_fallback_on_the_moved_mesh_runs_on_two_ranks(tmp_path):
+    """The optimum's fallback (warmstart.transported_mesh, set_transported) on a distributed mesh: every
+    rank moves its nodes and carries its part of the neighbour's deformed configuration, and the
+    relaxation reaches the serial run's state (measured: 22 Newton iterations on both)."""
+    import json
+
+    script = tmp_path / "fallback.py"
+    script.write_text(FALLBACK_SCRIPT)
+    results = []
+    for ranks, name in ((None, "serial"), (RANKS, "mpi")):
+        cmd = [sys.executable, str(script), str(tmp_path / f"{name}.nc")]
+        if ranks is not None:
+            cmd = [find_mpiexec(), "-n", str(ranks), *cmd]
+        r = subprocess.run(cmd, capture_output=True, text=True, timeout=TIMEOUT, env=clean_env(), cwd=tmp_path)
+        assert r.returncode == 0, f"{' '.join(cmd)} failed ({r.returncode}):\n{r.stdout}\n{r.stderr}"
+        results.append(json.loads(r.stdout.strip().splitlines()[-1]))
+    serial, parallel = results
+    assert serial["converged"] and parallel["converged"]
+    assert "contact point moved to r_x = 0.53" in parallel["mesh_file"]
+    assert parallel["energy"] == pytest.approx(serial["energy"], abs=1e-8)
+    assert abs(parallel["volume_error"]) < 1e-12 and parallel["min_orientation"] > 0

@@ -10,6 +10,7 @@ tests/test_parallel.py.
 
 from __future__ import annotations
 
+import re
 from types import SimpleNamespace
 
 import numpy as np
@@ -190,7 +191,7 @@ def test_the_neighbours_moved_mesh_carries_its_deformed_configuration_exactly(ne
     # too far for the support (0.8 min(r_x, H, L − r_x) = 0.4 µm): refused, with the reason
     far = CaseSpec.create(**{**CASE, "G": G_STIFF, "rx": 0.9})
     assert transported_mesh(far, neighbour, state, messages.append) is None
-    assert "would change a cell's area" in messages[-1]
+    assert re.search(r"would (invert a cell|change a cell's area by a factor) .*at most a factor 4", messages[-1])
 
 
 def test_an_optimum_that_does_not_converge_falls_back_on_its_neighbours_moved_mesh(neighbour, tmp_path):

@@ -301,6 +301,9 @@ def test_continuation_in_G_chains_the_cases_that_differ_only_in_G():
     assert cases[("5", "1")].optimum_fallback(0.74) == "0.7" and cases[("5", "1")].optimum_fallback(0.76) == "0.8"
     assert cases[("5", "1")].optimum_fallback(0.75) == "0.7" and cases[("5", "1")].optimum_fallback(0.8) == "0.8"
     assert cases[("5", "20")].optimum_fallback(0.75) == "0.8"
+    # among the grid points whose relaxation converged (the fit's rx_used), none: no fallback
+    assert cases[("5", "1")].optimum_fallback(0.74, converged=[0.8]) == "0.8"
+    assert cases[("5", "1")].optimum_fallback(0.74, converged=[]) is None
     cfg["studies"]["s"].pop("continuation")  # the default: every relaxation from the far field
     assert all(not c.warm_start_from and not c.saves_state and c.optimum_fallback(0.85) is None
                for c in validate(cfg)["s"].cases)

@@ -192,9 +192,9 @@ def optimum_args(wc, input):
     case = case_of(wc)
     ok = fit["status"] == "ok"
     rx = fmt(fit["rx_opt"]) if ok else None
-    # a continuation falls back on the grid relaxation nearest to r_x* if the far-field start does
-    # not converge (Case.optimum_fallback); that file is one of the fit's inputs, so it exists
-    nearest = case.optimum_fallback(float(rx)) if ok else None
+    # a continuation falls back on the converged grid relaxation nearest to r_x* if the far-field
+    # start does not converge (Case.optimum_fallback); that file is one of the fit's inputs, so it exists
+    nearest = case.optimum_fallback(float(rx), fit.get("rx_used")) if ok else None
     fallback = f" --fallback-start {shlex.quote(RELAX.format(study=wc.study, case=case.stem, rx=nearest))}" if nearest else ""
     return {
         "ok": int(ok),

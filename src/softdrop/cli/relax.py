@@ -30,7 +30,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         "far-field start if that relaxation did not converge or the warm start does not")
     parser.add_argument("--fallback-start", metavar="FILE.nc", help="if the relaxation does not converge, relax again "
                         "from the state stored in FILE.nc by --save-state (a converged relaxation of the same V, H and "
-                        "L; r_x may differ: the optimum at r_x* falls back on the nearest grid point, on that relaxation's "
+                        "L; r_x may differ: the optimum at r_x* falls back on the nearest converged grid point, on that relaxation's "
                         "mesh with its contact point moved to r_x*)")
     parser.add_argument("--fields", metavar="DIR", help="also write ParaView folders (VTX): displacement, subdomain "
                         "tags, the substrate's stretch; written together with --out (both or neither)")

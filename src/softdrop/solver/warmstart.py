@@ -315,11 +315,12 @@ def transported_mesh(spec, path, state: NodalState, log):
     delta = g.rx - source.rx
     x[:, 0] += delta * velocity_profile(np.hypot(x[:, 0] - source.rx, x[:, 1] - source.H), SUPPORT_INNER * rho2, rho2)
     change = _signed_areas(x, cells) / before
-    worst = comm.allreduce(float(np.max(np.maximum(change, 1 / np.maximum(change, 1e-300)), initial=1.0)), op=MPI.MAX)
+    smallest = comm.allreduce(float(change.min(initial=1.0)), op=MPI.MIN)
+    worst = max(comm.allreduce(float(change.max(initial=1.0)), op=MPI.MAX), 1 / smallest if smallest > 0 else np.inf)
     if worst > TRANSPORT_MAX_AREA_CHANGE:
-        log(f"fallback: moving the contact point of {path} by {delta:+.4g} µm would change a cell's area by "
-            f"{worst:.3g} (at most {TRANSPORT_MAX_AREA_CHANGE:g}); the state is taken at the same reference "
-            "points of this case's mesh")
+        what = "invert a cell" if smallest <= 0 else f"change a cell's area by a factor {worst:.3g}"
+        log(f"fallback: moving the contact point of {path} by {delta:+.4g} µm would {what} (at most a factor "
+            f"{TRANSPORT_MAX_AREA_CHANGE:g}); the state is taken at the same reference points of this case's mesh")
         return None
     correct_liquid_volume(mesh, data.cell_tags, g)
     log(f"fallback: on the mesh of {path} with its contact point moved by {delta:+.4g} µm "

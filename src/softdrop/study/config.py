@@ -28,7 +28,7 @@ import hashlib
 import itertools
 import json
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 
 from softdrop.core import registry
@@ -151,16 +151,19 @@ class Case:
         """The stem of the case whose relaxation at ``rx`` starts this case's, or None."""
         return next((stem for stem in self.warm_start_from if rx in cases[stem].rx), None)
 
-    def optimum_fallback(self, rx_opt: float) -> str | None:
+    def optimum_fallback(self, rx_opt: float, converged: Sequence[float] | None = None) -> str | None:
         """The grid point (text) whose relaxation the optimum at ``rx_opt`` (µm) starts from if
         its far-field start does not converge (``softdrop relax --fallback-start``): the grid r_x
-        nearest to r_x* (the one below on a tie), under a continuation (whose relaxations store
-        their state), else None. The fallback runs on that relaxation's mesh with its contact point
-        moved to r_x* (softdrop.solver.warmstart.transported_mesh), which the smallest move keeps
-        least distorted (docs/numerics.md, "A fallback for the optimum")."""
-        if not self.saves_state or not self.rx:
+        nearest to r_x* (the one below on a tie) among those whose relaxation converged
+        (``converged``, the fit's ``rx_used``; None: every grid r_x), under a continuation (whose
+        relaxations store their state), else None. The fallback runs on that relaxation's mesh with
+        its contact point moved to r_x* (softdrop.solver.warmstart.transported_mesh), which the
+        smallest move keeps least distorted (docs/numerics.md, "A fallback for the optimum")."""
+        candidates = [rx for rx in self.rx if converged is None
+                      or any(math.isclose(float(rx), float(c), rel_tol=1e-9) for c in converged)]
+        if not self.saves_state or not candidates:
             return None
-        return min(self.rx, key=lambda rx: (abs(float(rx) - rx_opt), float(rx)))
+        return min(candidates, key=lambda rx: (abs(float(rx) - rx_opt), float(rx)))
 
     @property
     def stem(self) -> str:

@@ -275,9 +275,11 @@ def transported_mesh(spec, path, state: NodalState, log):
     The liquid is then scaled vertically to the exact volume (softdrop.solver.mesh.
     correct_liquid_volume): the liquid's reference shape carries no energy. The result is a mesh
     of ``spec``'s reference domain up to that shape."""
+    from pathlib import Path
+
     import xarray as xr
     from mpi4py import MPI
-    from pathlib import Path
+    from scipy.spatial import cKDTree
 
     from softdrop.solver.mesh import Geometry, Resolution, correct_liquid_volume, create_mesh
     from softdrop.solver.shape_derivative import SUPPORT_INNER, velocity_profile
@@ -300,9 +302,9 @@ def transported_mesh(spec, path, state: NodalState, log):
         data = create_mesh(comm, source, Resolution(name=attrs.get("resolution", "custom"), **sizes),
                            refinement=spec.softening)
     mesh = data.mesh
+    # the P2 nodes before the move, in the order of the model's displacement space (the same element
+    # on the same mesh has the same dofmap; set_transported checks it)
     points = fem.functionspace(mesh, ("Lagrange", 2, (2,))).tabulate_dof_coordinates()[:, :2]
-    from scipy.spatial import cKDTree
-
     distance = cKDTree(state.nodes).query(points)[0] if len(points) else np.zeros(0)
     if comm.allreduce(float(distance.max(initial=0.0)), op=MPI.MAX) > 1e-9 * g.rx:
         log(f"fallback: the mesh of {path} ({mesh_file}) does not hold its state's nodes; "
@@ -339,6 +341,9 @@ def set_transported(model, state: NodalState, points: np.ndarray) -> None:
     χ'(X) = X + u'(X), i.e. u(X') = u'(X) + X − X'. The deformed mesh is the neighbour's, so the
     volume, every interface and the orientation of every cell are the neighbour's."""
     moved = model.V.tabulate_dof_coordinates()[:, :2]
+    substrate = points[:, 1] <= model.geometry.H  # the move is radial there: the heights stay
+    if moved.shape != points.shape or not np.array_equal(moved[substrate, 1], points[substrate, 1]):
+        raise RuntimeError("set_transported: the model's P2 nodes are not those of transported_mesh")
     model.u.x.array[:] = (state.evaluate(points) + points - moved).reshape(-1)
     for bc in model.bcs:
         bc.set(model.u.x.array)  # the homogeneous Dirichlet values, exactly (the move keeps them)

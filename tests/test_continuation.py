@@ -192,6 +192,9 @@ def test_the_neighbours_moved_mesh_carries_its_deformed_configuration_exactly(ne
     far = CaseSpec.create(**{**CASE, "G": G_STIFF, "rx": 0.9})
     assert transported_mesh(far, neighbour, state, messages.append) is None
     assert re.search(r"would (invert a cell|change a cell's area by a factor) .*at most a factor 4", messages[-1])
+    # a softening profile is attached to the contact point: the mesh is not moved
+    soft = CaseSpec.create(**{**CASE, "G": G_STIFF, "rx": 0.53}, softening="local", softening_s=0.5, softening_w=0.05)
+    assert transported_mesh(soft, neighbour, state, messages.append) is None and "softened" in messages[-1]
 
 
 def test_an_optimum_that_does_not_converge_falls_back_on_its_neighbours_moved_mesh(neighbour, tmp_path):

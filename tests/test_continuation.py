@@ -154,7 +154,7 @@ def test_a_deferred_barrier_comes_back_on_once_the_flow_has_unfolded_the_start(n
     assert abs(float(ds.volume_error)) < 1e-12
 
 
-def test_the_neighbours_moved_mesh_carries_its_deformed_configuration_exactly(neighbour):
+def test_the_neighbours_moved_mesh_carries_its_deformed_configuration_exactly(neighbour, tmp_path):
     """The optimum's fallback mesh (warmstart.transported_mesh): the neighbour's mesh at r_x = 0.5 µm
     with its contact point moved to 0.56 µm. Started from the neighbour's state (set_transported),
     the deformed mesh is the neighbour's: every interface energy γ_ij |Γ_ij| and the liquid volume
@@ -195,6 +195,21 @@ def test_the_neighbours_moved_mesh_carries_its_deformed_configuration_exactly(ne
     # a softening profile is attached to the contact point: the mesh is not moved
     soft = CaseSpec.create(**{**CASE, "G": G_STIFF, "rx": 0.53}, softening="local", softening_s=0.5, softening_w=0.05)
     assert transported_mesh(soft, neighbour, state, messages.append) is None and "softened" in messages[-1]
+    # a neighbour whose stored mesh sizes no longer make its mesh (here h_min halved): the regenerated
+    # mesh does not hold the state's nodes, and the fallback says so instead of moving a wrong mesh
+    import shutil
+
+    import netCDF4
+
+    with xr.open_dataset(neighbour) as old:
+        assert old.attrs["mesh_file"] == "none"  # run_case meshed it in memory: transported_mesh meshes again
+        h_min = float(old.attrs["mesh_h_min"])
+    stale = tmp_path / "stale.nc"
+    shutil.copy(neighbour, stale)
+    with netCDF4.Dataset(stale, "a") as nc:
+        nc.setncattr("mesh_h_min", h_min / 2)
+    assert transported_mesh(spec, stale, state, messages.append) is None
+    assert "does not hold its state's nodes" in messages[-1]
 
 
 def test_an_optimum_that_does_not_converge_falls_back_on_its_neighbours_moved_mesh(neighbour, tmp_path):

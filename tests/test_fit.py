@@ -63,6 +63,19 @@ def test_non_converged_points_are_excluded_and_too_few_points_reported():
     assert res.status == "ok" and "1 of 7 points excluded" in res.message
 
 
+def test_a_minimum_inside_a_gap_of_excluded_points_is_flagged():
+    """r_x* = 1.02 µm lies between RX's 1.0 and 1.033 µm; with those two excluded, the fitted points
+    that bracket it are 0.967 and 1.067 µm, and the fit interpolates across the gap."""
+    assert RX[3] < 1.02 < RX[4]
+    res = fit_energy(RX, quartic_energy(RX), np.array([1, 1, 1, 0, 0, 1, 1]))
+    assert res.status == "ok" and res.rx_opt == pytest.approx(1.02, abs=1e-9)  # exact: a quartic through 5 points
+    assert res.gap_points == 2 and "0.966667 and 1.06667 µm with 2 excluded grid points" in res.message
+    # excluded points away from r_x* leave no gap
+    res = fit_energy(RX, quartic_energy(RX), np.array([0, 0, 1, 1, 1, 1, 1]))
+    assert res.status == "ok" and res.gap_points == 0 and "gap" not in res.message
+    assert fit_energy(RX, quartic_energy(RX)).gap_points == 0
+
+
 def test_noisy_energies_give_poor_fit():
     noise = np.array([0.0, 0.02, -0.02, 0.02, -0.02, 0.02, 0.0])
     res = fit_energy(RX, quartic_energy(RX) + noise, max_relative_residual=0.05)

@@ -19,7 +19,11 @@ This module does that fit, carefully:
 * the minimum is searched on the closed grid interval only, among the real roots of the
   derivative. If the polynomial's lowest value on the grid lies on its edge, or the fit is
   ill-conditioned or poor, the status says so and no r_x* is used — never a silent
-  extrapolation.
+  extrapolation;
+* an r_x* that falls between two fitted points with excluded grid points between them is
+  interpolated across a gap of the grid, where no relaxation supports the polynomial: the
+  status stays ``ok`` (the optimum relaxation there checks it), and ``gap_points`` and the
+  message say so.
 
 Status values (:data:`STATUSES`): ``ok``, ``too_few_points``, ``ill_conditioned``,
 ``no_minimum`` (flat or concave), ``outside_grid``, ``poor_fit``. Only ``ok`` leads to the
@@ -67,6 +71,9 @@ class FitResult(JsonRecord):
         "fit_condition", "1", "condition number of the scaled Vandermonde matrix"))
     curvature: float = field(default=math.nan, metadata=variable(
         "fit_curvature", "fJ/um2", "second derivative of the fitted energy at r_x*"))
+    gap_points: int = field(default=0, metadata=variable(
+        "fit_gap_points", "1", "grid points excluded from the fit (not converged or no energy) between the two "
+        "fitted points that bracket r_x*: 0 unless the fit interpolates r_x* across a gap of the grid"))
     coefficients: list[float] = field(default_factory=list, metadata=variable(
         "fit_coefficient", "1", f"scaled polynomial coefficients a_k: {_E} "
         "(fit_energy_offset, fit_energy_scale, fit_rx_center, fit_rx_halfwidth)"))
@@ -154,8 +161,16 @@ def fit_energy(
         return _with_status(out, "ill_conditioned", (
             f"condition number {out.condition:.3g} of the scaled Vandermonde matrix exceeds {max_condition:.3g} "
             f"(r_x points too clustered for degree {degree}){excluded}"))
-    return _locate_minimum(out, np.polynomial.Polynomial(coef), lo, hi, n - (degree + 1), max_relative_residual,
-                           excluded)
+    out = _locate_minimum(out, np.polynomial.Polynomial(coef), lo, hi, n - (degree + 1), max_relative_residual,
+                          excluded)
+    if out.inside_grid:
+        below, above = x_data[x_data <= out.rx_opt].max(), x_data[x_data >= out.rx_opt].min()
+        out.gap_points = int(np.count_nonzero(~use & (rx > below) & (rx < above)))
+        if out.gap_points:
+            out.message += (f"; r_x* lies between the fitted points {below:.6g} and {above:.6g} µm with "
+                            f"{out.gap_points} excluded grid point{'s' if out.gap_points > 1 else ''} between "
+                            "them: interpolated across a gap of the grid")
+    return out
 
 
 def _with_status(out: FitResult, status: str, message: str) -> FitResult:

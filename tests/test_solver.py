@@ -284,6 +284,22 @@ def test_a_poor_linearised_step_sets_the_ceiling_like_a_rejection():
     assert step(16.0, math.inf, -1.0, scheme="minimising", newton_its=3) == (128.0, math.inf)
 
 
+def test_a_capped_run_that_still_descends_says_so_and_a_stationary_one_does_not(soft_reference):
+    """A relaxation cut off by max_steps while its energy still falls names the decrease over its
+    last accepted steps (Relaxation._diagnosis): the reference case capped at 12 of its 22 steps.
+    The same model relaxed again from its stationary state, capped before τ reaches
+    tau_stationary, releases no energy and says nothing of the kind."""
+    from softdrop.solver.relax import Relaxation, Settings
+
+    ds, model, result = soft_reference
+    capped = run_case(CaseSpec.create("SG186", 0.85, 1.0, resolution="coarse", max_steps=12), quiet=True)[2]
+    assert capped.status.startswith("max_steps") and "still descending: its last 10 accepted steps" in capped.status
+    decrease = -sum(h.energy_change for h in [h for h in capped.history[1:] if h.accepted][-10:])
+    assert f"lowered the energy by {decrease:.3g} fJ" in capped.status and decrease > 0
+    again = Relaxation(model, Settings(quiet=True, max_steps=10)).run()
+    assert again.status.startswith("max_steps") and "still descending" not in again.status, again.status
+
+
 def test_cases_of_a_sweep_share_one_compiled_form():
     """G, K, γ_ij and the contact point are Constants of the forms, not literals: two cases that
     differ in all of them (and in the tension set) use the same compiled FFCx module, so a sweep

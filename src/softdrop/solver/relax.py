@@ -678,9 +678,18 @@ class Relaxation:
         (measurements: docs/numerics.md, "The soft thin-layer corner" and "The orientation
         barrier"). Without the orientation barrier, a substrate cell folded between its
         quadrature points (the cause found in the soft thin-layer corner) is named with the
-        option that refuses such folds."""
+        option that refuses such folds. A run cut off by ``max_steps`` or ``max_wall`` that was
+        still lowering its energy says so, with the decrease over its last accepted steps: the
+        flow creeps, and a larger cap may let it converge (the soft thin-layer corner's failures
+        converge at five times the study's cap: docs/numerics.md, "The corner's `max_steps`
+        failures creep to convergence")."""
         K = self.model.params.K
         causes = ""
+        if self.result.status.startswith(("max_steps", "max_wall")) and (creep := self._creep()) is not None:
+            steps, decrease, tolerance = creep
+            causes += (f"; still descending: its last {steps} accepted steps lowered the energy by {decrease:.3g} fJ, "
+                       f"{decrease / (steps * tolerance):.3g} times the stopping tolerance {tolerance:.3g} fJ per step "
+                       "(a larger --max-steps / solver.max_steps may let it converge)")
         if self.pressure > K:
             causes += (f"; the liquid pressure {self.pressure:.3g} kPa exceeds the substrate's bulk modulus K = {K:.3g} kPa, "
                        "which K/2 (J - 1)^2 alone cannot carry: a confined layer must carry the rest by shear "
@@ -689,6 +698,18 @@ class Relaxation:
             causes += (f"; a substrate cell is folded between its quadrature points (min_orientation {folded:.3g}): "
                        "the orientation barrier, on unless --no-orientation-barrier, refuses such folds")
         return causes
+
+    def _creep(self) -> tuple[int, float, float] | None:
+        """(n, the energy decrease in fJ over the last n accepted steps, the energy tolerance per
+        step) with n a tenth of the accepted steps and at least 10, when that decrease exceeds n
+        tolerances; else None (too few steps, or the energy no longer falls)."""
+        accepted = [h for h in self.result.history[1:] if h.accepted]
+        steps = max(10, len(accepted) // 10)
+        if len(accepted) < steps:
+            return None
+        decrease = -sum(h.energy_change for h in accepted[-steps:])
+        tolerance = self._energy_tolerance(self.model.relative_energy())
+        return (steps, decrease, tolerance) if decrease > steps * tolerance else None
 
     def _log(self, message: str):
         if not self.settings.quiet and self.model.mesh.comm.rank == 0:

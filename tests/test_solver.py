@@ -294,7 +294,7 @@ def test_a_capped_run_that_still_descends_says_so_and_a_stationary_one_does_not(
     ds, model, result = soft_reference
     capped = run_case(CaseSpec.create("SG186", 0.85, 1.0, resolution="coarse", max_steps=12), quiet=True)[2]
     assert capped.status.startswith("max_steps") and "still descending: its last 10 accepted steps" in capped.status
-    decrease = -sum(h.energy_change for h in [h for h in capped.history[1:] if h.accepted][-10:])
+    decrease = -sum(h.energy_change for h in capped.accepted[-10:])
     assert f"lowered the energy by {decrease:.3g} fJ" in capped.status and decrease > 0
     again = Relaxation(model, Settings(quiet=True, max_steps=10)).run()
     assert again.status.startswith("max_steps") and "still descending" not in again.status, again.status

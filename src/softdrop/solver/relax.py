@@ -703,7 +703,7 @@ class Relaxation:
         """(n, the energy decrease in fJ over the last n accepted steps, the energy tolerance per
         step) with n a tenth of the accepted steps and at least 10, when that decrease exceeds n
         tolerances; else None (too few steps, or the energy no longer falls)."""
-        accepted = [h for h in self.result.history[1:] if h.accepted]
+        accepted = self.result.accepted[1:]  # without the initial state
         steps = max(10, len(accepted) // 10)
         if len(accepted) < steps:
             return None

@@ -4,6 +4,7 @@
 #   snakemake --profile workflow/profiles/default --configfile config/regime.yaml --config "run=[regime_small]"  # coarse, minutes
 #   snakemake --profile workflow/profiles/default --configfile config/regime.yaml --config "run=[regime_coarse]" # docs/regime-map.md
 #   snakemake --profile workflow/profiles/default --configfile config/regime.yaml --config "run=[regime_corner]" # the thin-layer corner, 69 min
+#   snakemake --profile workflow/profiles/default --configfile config/regime.yaml --config "run=[regime_corner_thin]" # its H/R = 0.05 half resolved
 # This file replaces config/config.yaml (it is not merged into it). Keys: config/README.md.
 #
 # R/ℓ is swept through G at a fixed droplet: V = 0.85738 µm³ is the rigid cap of base radius
@@ -110,6 +111,25 @@ studies:
       - H: [0.05]
         G: [18.8, 5.94508, 1.88, 1.0572, 0.594508, 0.334317, 0.188, 0.10572, 0.0594508]
         rx: {relative: [0.46, 0.52, 0.58, 0.64, 0.7, 0.76, 0.82, 0.88, 0.94, 1.0]}
+    figures: [regime, energy_rx]
+  regime_corner_thin:
+    title: "The thin layer's corner resolved: SG186 hybrid and Neumann ϑs = 40° droplets on H/R = 0.05, R/ℓ = 3.2e-3 … 1, r_x down to 0.3 R, up to 2000 steps"
+    description: >
+      The H/R = 0.05 half of study regime_corner with what its fits lacked (docs/numerics.md, "The
+      corner's max_steps failures creep to convergence"): below R/ℓ = 0.018 the optimum lies at or
+      below 0.5 R, under that study's grid, and its slowest relaxations creep for 445–1825 Newton
+      iterations, beyond its cap of 400. Here the r_x grid reaches 0.3 R (0.04 R apart below 0.46 R)
+      and the cap is 2000 steps; the rest as in regime_corner (the same L = 3 R, so the energies
+      compare, and the continuation in G).
+    substrate: [SG186]
+    volume: [0.85738]
+    theta_s: [0.0, 40.0]
+    continuation: G
+    max_steps: 2000
+    blocks:
+      - H: [0.05]
+        G: [18.8, 5.94508, 1.88, 1.0572, 0.594508, 0.334317, 0.188, 0.10572, 0.0594508]
+        rx: {relative: [0.3, 0.34, 0.38, 0.42, 0.46, 0.52, 0.58, 0.64, 0.7, 0.76, 0.82, 0.88, 0.94, 1.0]}
     figures: [regime, energy_rx]
   regime_corner_small:
     title: "The soft thin-layer corner, small and coarse: SG186 hybrid droplet on H/R = 0.3, R/ℓ = 0.1 and 0.032"

@@ -45,3 +45,30 @@ def test_regime_config_covers_the_map():
     small = studies["regime_small"]
     assert small.spec["resolution"] == "coarse" and len(small.cases) == 3
     assert sd.check_config(cfg).keys() == {"regime"}  # `run` of the file: the full study
+
+
+def test_the_thin_layer_corner_study_reaches_below_its_optimum_with_a_cap_it_converges_under():
+    """regime_corner_thin: the H/R = 0.05 half of regime_corner with the r_x grid down to 0.3 R (the
+    optimum lies at or below 0.5 R for R/ℓ ≤ 0.01) and a cap of 2000 steps (its slowest relaxations
+    take 445–1825 Newton iterations), on the same L = 3 R, so its energies compare with regime_corner's
+    (docs/numerics.md, "The corner's max_steps failures creep to convergence")."""
+    from test_study import validate
+
+    cfg = yaml.safe_load((REPO / "config" / "regime.yaml").read_text())
+    studies = validate({**cfg, "run": ["regime_corner", "regime_corner_thin"]})
+    thin, corner = studies["regime_corner_thin"], studies["regime_corner"]
+    assert "--max-steps 2000" in sd.relax_args(cfg, thin.spec)
+    assert "--max-steps 400" in sd.relax_args(cfg, corner.spec)
+    assert thin.spec["continuation"] == "G"
+    thin_cases = {c.stem: c for c in thin.cases}
+    thin_layer = [c for c in corner.cases if float(c.values["H"]) == 0.05]
+    assert {c.stem for c in thin_layer} == set(thin_cases) and len(thin_cases) == 18
+    for c in thin_layer:
+        t = thin_cases[c.stem]
+        R = t.cap_radius
+        assert min(float(rx) for rx in t.rx) / R < 0.31 and max(float(rx) for rx in t.rx) / R > 0.99
+        assert set(c.rx) < set(t.rx)  # every regime_corner r_x is on the new grid
+        assert t.mesh_stem(t.rx[0]).split("_L")[1].split("_")[0] == c.mesh_stem(c.rx[0]).split("_L")[1].split("_")[0]
+        ell = case_tensions("SG186", float(t.values["theta_s"])).gamma_al / float(t.values["G"])
+        for rx in t.rx:
+            assert R_OVER_ELL_RANGE[0] <= float(rx) / ell <= R_OVER_ELL_RANGE[1], (t.stem, rx)

@@ -162,3 +162,27 @@ def test_stretch_draws_every_requested_case_with_its_map(studies, captured, tmp_
             legend = " ".join(t.get_text() for t in ax.get_legend().get_texts())
             assert "within 0 nm" not in legend and "stretch > 1.1" in legend
             assert any(t.get_text() == "100 nm" for t in ax.texts)
+
+
+def test_a_not_converged_point_far_above_does_not_flatten_the_energy_panel(studies, captured, tmp_path):
+    """A relaxation that ended unsunk lies tens of fJ above a valley of 0.01 fJ (study regime_corner_thin):
+    the panel keeps the converged points' range and draws that point at its top edge."""
+    from softdrop.study.fit import FITTED_ENERGY
+
+    ds, nodes = studies("G")
+    case = figures.requested_cases(ds)[0]
+    sub = ds.sel(case)
+    energy = sub[FITTED_ENERGY].values
+    span = float(np.ptp(energy))
+    ds = ds.copy(deep=True)
+    rx_bad = ds["rx"].values[0]
+    ds["converged"].loc[{**case, "rx": rx_bad}] = 0
+    ds[FITTED_ENERGY].loc[{**case, "rx": rx_bad}] = float(energy.max()) + 1000 * span
+    figures.draw("energy_rx", ds, nodes, str(tmp_path / "e.png"))
+    (fig,) = captured
+    ax = next(a for a in fig.axes if "stationary energy" in a.get_title())
+    low, high = ax.get_ylim()
+    assert high - low < 3 * span  # not stretched to the outlier
+    (cross,) = [line for line in ax.lines if line.get_marker() == "x"]
+    assert low <= cross.get_ydata()[0] <= high
+    assert "top edge" in cross.get_label()

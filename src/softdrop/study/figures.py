@@ -326,8 +326,18 @@ def fig_energy_rx(ds, nodes, out):
         ok = np.isfinite(e) & (conv == 1)
         ax.plot(rx[ok], (e[ok] - ref), "o", color="tab:blue", label="stationary energy (without mesh terms)")
         bad = np.isfinite(e) & (conv != 1)
+        clipped = None  # y limits when a not-converged point lies far above the converged ones
         if bad.any():
-            ax.plot(rx[bad], e[bad] - ref, "x", color="tab:red", label="not converged (not fitted)")
+            y_bad = e[bad] - ref
+            if ok.any():
+                y_ok = e[ok] - ref
+                span = max(float(np.ptp(y_ok)), 1e-12)
+                top = float(y_ok.max()) + 0.3 * span
+                if (y_bad > float(y_ok.max()) + 2 * span).any():  # e.g. a droplet that did not sink: tens of fJ up
+                    clipped = (float(y_ok.min()) - 0.1 * span, top + 0.05 * span)
+                    y_bad = np.minimum(y_bad, top)
+            ax.plot(rx[bad], y_bad, "x", color="tab:red",
+                    label="not converged (not fitted)" + ("; drawn at the top edge if above it" if clipped else ""))
         status = str(sub["fit_status"].values) if "fit_status" in sub else "no fit"
         if "fit_coefficient" in sub and np.isfinite(sub["fit_coefficient"].values).all() and ok.any():
             scales = ("rx_center", "rx_halfwidth", "energy_offset", "energy_scale")
@@ -343,6 +353,8 @@ def fig_energy_rx(ds, nodes, out):
         ax.set_ylabel("F − F* (fJ)" if np.isfinite(_scalar(sub, "energy_opt")) else "F − min F (fJ)")
         ax.set_title(f"{case_label(ds, case, full=True)}\nstationary energy over r_x; fit: {status}", fontsize=9,
                      color="k" if status == "ok" else "tab:red")
+        if clipped is not None:
+            ax.set_ylim(*clipped)
         ax.legend(fontsize=8)
         ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 3))
         if with_history:

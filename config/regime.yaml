@@ -4,7 +4,7 @@
 #   snakemake --profile workflow/profiles/default --configfile config/regime.yaml --config "run=[regime_small]"  # coarse, minutes
 #   snakemake --profile workflow/profiles/default --configfile config/regime.yaml --config "run=[regime_coarse]" # docs/regime-map.md
 #   snakemake --profile workflow/profiles/default --configfile config/regime.yaml --config "run=[regime_corner]" # the thin-layer corner, 69 min
-#   snakemake --profile workflow/profiles/default --configfile config/regime.yaml --config "run=[regime_corner_thin]" # its H/R = 0.05 half resolved
+#   snakemake --profile workflow/profiles/default --configfile config/regime.yaml --config "run=[regime_corner_thin]" # its H/R = 0.05 half resolved, 59 min
 # This file replaces config/config.yaml (it is not merged into it). Keys: config/README.md.
 #
 # R/ℓ is swept through G at a fixed droplet: V = 0.85738 µm³ is the rigid cap of base radius

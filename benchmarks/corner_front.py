@@ -33,14 +33,20 @@ import numpy as np
 PROBE = 1e-3
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def add_case_arguments(parser: argparse.ArgumentParser, **G_options) -> None:
+    """The options of one corner case, by default hybrid H/R = 0.05, R/ℓ = 0.032, r_x = R (also used by
+    benchmarks/corner_scatter.py, which passes its own ``--G`` options)."""
     parser.add_argument("--substrate", default="SG186")
     parser.add_argument("--volume", type=float, default=0.85738, help="µm³")
     parser.add_argument("--rx", type=float, default=1.0, help="µm")
     parser.add_argument("--H", type=float, default=0.05, help="µm")
-    parser.add_argument("--G", type=float, default=0.594508, help="kPa")
+    parser.add_argument("--G", type=float, **{"default": 0.594508, "help": "kPa", **G_options})
     parser.add_argument("--theta-s", type=float, default=0.0, help="degree")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_case_arguments(parser)
     parser.add_argument("--h-min", type=float, default=None, help="µm (default: the preset's)")
     parser.add_argument("--max-steps", type=int, default=400)
     args = parser.parse_args()

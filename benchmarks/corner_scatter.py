@@ -27,13 +27,10 @@ CORNER_G = [0.5945080, 0.5945082, 0.5945084, 0.5945086, 0.59450864, 0.5945088, 0
 
 
 def main() -> None:
+    from corner_front import add_case_arguments  # the sibling script (benchmarks/ is sys.path[0])
+
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--substrate", default="SG186")
-    parser.add_argument("--volume", type=float, default=0.85738, help="µm³")
-    parser.add_argument("--rx", type=float, default=1.0, help="µm")
-    parser.add_argument("--H", type=float, default=0.05, help="µm")
-    parser.add_argument("--G", type=float, nargs="+", default=CORNER_G, help="kPa, one run each")
-    parser.add_argument("--theta-s", type=float, default=0.0, help="degree")
+    add_case_arguments(parser, nargs="+", default=CORNER_G, help="kPa, one run each")
     parser.add_argument("--resolution", default="default")
     parser.add_argument("--max-steps", type=int, default=400)
     args = parser.parse_args()
